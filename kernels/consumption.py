@@ -9,7 +9,8 @@ What it models (per case and crank step, SI units throughout)
       Sh = 0.664 Re^(1/2) Sc^(1/3) [eq. 82-83, 86]; Re = L v / nu with
       L = pi D [eq. 84, 128] and v the vector sum of the swirl velocity
       R_s pi D n / 60 and the piston velocity [eq. 85, 129-130]; D_AB from
-      the modified Stokes-Einstein relation [eq. 123-124]; charge = air with
+      kinetic gas theory (Fuller) or the modified Stokes-Einstein relation
+      [eq. 123-124] (module notes item 3); charge = air with
       Sutherland viscosity [eq. 126, Table 20], ideal-gas density [eq. 127]
       and c_p of Table 22; oil-vapour pressure from Antoine's equation
       [eq. 89/131] with R_vap = R_u / M_oil [eq. 88/122]; oil-surface
@@ -62,7 +63,12 @@ Thesis errors found and what this module does instead
        D = k_B T / (6 pi eta r) with the dynamic viscosity eta (used here).
        Note the relation is a liquid-phase law: for a gas it gives ~3e-8
        m^2/s, independent of pressure, where kinetic gas theory gives ~1e-5
-       m^2/s at 1 bar falling as 1/p; it is kept because the thesis uses it.
+       m^2/s at 1 bar falling as 1/p. DIFFUSION_KINETIC (the default of the
+       case files) uses the Fuller-Schettler-Giddings correlation instead, the
+       oil taken as the n-alkane of its molar mass; DIFFUSION_STOKES_EINSTEIN
+       keeps eq. 123 (with the dynamic viscosity) for comparison with the
+       thesis. The kinetic value raises the EA111 evaporation ~30x (at 20-50
+       bar in the cylinder D is ~1e-6 m^2/s).
     4. eq. 99 / eq. 89 evaluate the vapour pressure at T_vapor, the mean of
        oil-surface and charge temperature. The mean is the boundary-layer
        *film* temperature of the cited source [25], used there for fluid
@@ -126,6 +132,19 @@ SWIRL_RATIO_THESIS = 2.0       # eq. 130 (a default for callers; passed as argum
 INTERFACE_SURFACE = 0          # p_sat and concentration at the oil-surface temperature
 INTERFACE_THESIS = 1           # eq. 77/89/99 as printed: both at (T_oil + T_gas)/2
 
+# diffusion-coefficient model of the evaporation (compile-time switch, module notes item 3)
+DIFFUSION_STOKES_EINSTEIN = 0  # eq. 123-124 (thesis; a liquid-phase law)
+DIFFUSION_KINETIC = 1          # Fuller-Schettler-Giddings gas-phase correlation
+
+# atomic and molecular diffusion volumes of the Fuller correlation [1]
+# (Fuller, Schettler, Giddings 1966/1969; Poling, Prausnitz, O'Connell, The
+# Properties of Gases and Liquids, 5th ed., Table 11-1)
+FULLER_V_CARBON = 15.9
+FULLER_V_HYDROGEN = 2.31
+FULLER_V_AIR = 19.7
+M_CH2 = 0.014027               # kg/mol, one CH2 group of an n-alkane
+M_H2 = 0.002016                # kg/mol, the two end hydrogens of CnH(2n+2)
+
 # columns of case scalars for evaporation_batch / properties_batch
 CS_SPEED_RPM = 0               # rpm
 CS_BORE = 1                    # m
@@ -176,6 +195,14 @@ PR_LAMBDA_OIL = 7              # W/(m K), eq. 97 (corrected)
 PR_D_AB = 8                    # m^2/s, eq. 123 with T_oil = T and eta = eta_air(T)
 PR_V_CHARGE = 9                # m/s, eq. 85/129 with v_piston = p[c, j] read as m/s
 N_PROPERTY_OUT = 10
+
+# columns of per-step inputs of evaporation_liner_batch: steps[c, j, :]
+EL_P_GAS = 0                   # Pa, cylinder pressure
+EL_T_GAS = 1                   # K, charge temperature
+EL_H_FILM = 2                  # m, mean oil film on the free liner surface
+EL_Z_FREE = 3                  # m, lower end of the free liner surface (top ring's top edge)
+EL_V_PISTON = 4                # m/s, piston velocity
+N_EVAP_LINER_INPUTS = 5
 
 # columns of per-step inputs of blowback_batch: steps[c, j, :]
 BI_MDOT = 0                    # kg/s, signed, > 0 from the top land into the chamber
@@ -273,6 +300,27 @@ def oil_vapour_diffusivity(t_oil: ti.f64, eta_gas: ti.f64, molar_mass_oil: ti.f6
 
 
 @ti.func
+def alkane_diffusion_volume(molar_mass: ti.f64) -> ti.f64:
+    """Fuller diffusion volume [1] of the n-alkane CnH(2n+2) of the given molar mass
+    [kg/mol] (n = (M - M_H2) / M_CH2, not rounded): 15.9 n + 2.31 (2 n + 2)."""
+    n = (molar_mass - M_H2) / M_CH2
+    return FULLER_V_CARBON * n + FULLER_V_HYDROGEN * (2.0 * n + 2.0)
+
+
+@ti.func
+def fuller_diffusivity(t: ti.f64, p: ti.f64, molar_mass_a: ti.f64, molar_mass_b: ti.f64,
+                       volume_a: ti.f64, volume_b: ti.f64) -> ti.f64:
+    """Binary gas diffusion coefficient [m^2/s] of the Fuller-Schettler-Giddings
+    correlation (Poling et al., eq. 11-4.4):
+    D = 1.43e-7 T^1.75 / (p/bar M_AB^(1/2) (V_A^(1/3) + V_B^(1/3))^2),
+    M_AB = 2 / (1/M_A + 1/M_B) in g/mol; t [K], p [Pa], molar masses [kg/mol],
+    diffusion volumes [1]. Kinetic-theory behaviour: D ~ T^1.75 / p."""
+    m_ab = 2.0e3 / (1.0 / molar_mass_a + 1.0 / molar_mass_b)   # g/mol
+    sv = ti.pow(volume_a, 1.0 / 3.0) + ti.pow(volume_b, 1.0 / 3.0)
+    return 1.43e-7 * ti.pow(t, 1.75) / (p * 1.0e-5 * ti.sqrt(m_ab) * sv * sv)
+
+
+@ti.func
 def schmidt_number(nu: ti.f64, d_ab: ti.f64) -> ti.f64:
     """Sc = nu / D_AB [1] (eq. 86)."""
     return nu / d_ab
@@ -342,14 +390,16 @@ def evaporation_state(p_gas: ti.f64, t_gas: ti.f64, t_liner: ti.f64, h_film: ti.
                       exposed_length: ti.f64, v_piston: ti.f64, speed_rpm: ti.f64,
                       bore: ti.f64, swirl_ratio: ti.f64, molar_mass: ti.f64,
                       antoine_a: ti.f64, antoine_b: ti.f64, antoine_c: ti.f64,
-                      effective_density: ti.f64, interface: ti.template()) -> EvapState:
+                      effective_density: ti.f64, interface: ti.template(),
+                      diffusion: ti.template()) -> EvapState:
     """Evaporation from the free liner surface and its intermediates (columns EV_*).
 
     Inputs: p_gas [Pa] and t_gas [K] of the charge; t_liner [K] under the film;
     h_film [m] on the free surface; exposed_length s_free [m]; v_piston [m/s];
     speed_rpm [rpm]; bore [m]; swirl_ratio [1]; oil volatility: molar_mass
     [kg/mol], Antoine A [1], B [K], C [K], effective_density [kg/m^3];
-    interface: INTERFACE_SURFACE or INTERFACE_THESIS (see module notes, item 4).
+    interface: INTERFACE_SURFACE or INTERFACE_THESIS (see module notes, item 4);
+    diffusion: DIFFUSION_STOKES_EINSTEIN or DIFFUSION_KINETIC (item 3).
     The mass flow is exactly 0 for h_film <= 0, exposed_length <= 0 or a zero
     vapour pressure."""
     length = ti.math.pi * bore                                   # eq. 128
@@ -364,7 +414,12 @@ def evaporation_state(p_gas: ti.f64, t_gas: ti.f64, t_liner: ti.f64, h_film: ti.
     lam_oil = oil_conductivity(t_liner)                          # eq. 97
     t_oil = oil_surface_temperature(t_liner, t_gas, h_film, lam_oil, alpha)  # eq. 98
     t_vapor = 0.5 * (t_oil + t_gas)                              # eq. 99
-    d_ab = oil_vapour_diffusivity(t_oil, eta, molar_mass, effective_density, M_AIR)  # eq. 123
+    d_ab = 0.0
+    if ti.static(diffusion == DIFFUSION_KINETIC):
+        d_ab = fuller_diffusivity(t_gas, p_gas, molar_mass, M_AIR,
+                                  alkane_diffusion_volume(molar_mass), FULLER_V_AIR)
+    else:
+        d_ab = oil_vapour_diffusivity(t_oil, eta, molar_mass, effective_density, M_AIR)  # eq. 123
     sc = schmidt_number(nu, d_ab)                                # eq. 86
     sh = sherwood_number(re, sc)                                 # eq. 83
     k_c = sh * d_ab / length                                     # eq. 82
@@ -402,29 +457,15 @@ def evaporation_flux(p_gas: ti.f64, t_gas: ti.f64, t_liner: ti.f64, h_film: ti.f
                      v_piston: ti.f64, speed_rpm: ti.f64, bore: ti.f64, swirl_ratio: ti.f64,
                      molar_mass: ti.f64, antoine_a: ti.f64, antoine_b: ti.f64,
                      antoine_c: ti.f64, effective_density: ti.f64,
-                     interface: ti.template()) -> ti.f64:
+                     interface: ti.template(), diffusion: ti.template()) -> ti.f64:
     """Evaporated mass per unit free liner area [kg/(m^2 s)] at one liner point
     (eq. 76-77 without A_free); inputs as evaporation_state. For a liner
     temperature or film that varies along the exposed length, sum
     flux * pi D dx over the liner nodes (the flux is strongly nonlinear in T)."""
     s = evaporation_state(p_gas, t_gas, t_liner, h_film, 1.0, v_piston, speed_rpm, bore,
                           swirl_ratio, molar_mass, antoine_a, antoine_b, antoine_c,
-                          effective_density, interface)
+                          effective_density, interface, diffusion)
     return s[EV_FLUX]
-
-
-@ti.func
-def evaporation_mass_flow(p_gas: ti.f64, t_gas: ti.f64, t_liner: ti.f64, h_film: ti.f64,
-                          exposed_length: ti.f64, v_piston: ti.f64, speed_rpm: ti.f64,
-                          bore: ti.f64, swirl_ratio: ti.f64, molar_mass: ti.f64,
-                          antoine_a: ti.f64, antoine_b: ti.f64, antoine_c: ti.f64,
-                          effective_density: ti.f64, interface: ti.template()) -> ti.f64:
-    """Evaporated mass flow [kg/s] from the free area pi D s_free at uniform t_liner
-    and h_film (eq. 77-78); inputs as evaporation_state."""
-    s = evaporation_state(p_gas, t_gas, t_liner, h_film, exposed_length, v_piston, speed_rpm,
-                          bore, swirl_ratio, molar_mass, antoine_a, antoine_b, antoine_c,
-                          effective_density, interface)
-    return s[EV_MDOT]
 
 
 # --- blow-back entrainment ----------------------------------------------------------
@@ -542,7 +583,7 @@ def diffusivity_batch(t_oil: ti.types.ndarray(dtype=ti.f64, ndim=2),
 def evaporation_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
                       scalars: ti.types.ndarray(dtype=ti.f64, ndim=2),
                       out: ti.types.ndarray(dtype=ti.f64, ndim=3),
-                      interface: ti.template()):
+                      interface: ti.template(), diffusion: ti.template()):
     """Evaporation for every case c and step j: inputs steps[c, j, EI_*], case data
     scalars[c, CS_*]; writes out[c, j, EV_*] (EV_MDOT in kg/s)."""
     for c in range(steps.shape[0]):
@@ -554,7 +595,7 @@ def evaporation_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
                                   scalars[c, CS_SWIRL_RATIO], scalars[c, CS_MOLAR_MASS],
                                   scalars[c, CS_ANTOINE_A], scalars[c, CS_ANTOINE_B],
                                   scalars[c, CS_ANTOINE_C], scalars[c, CS_EFFECTIVE_DENSITY],
-                                  interface)
+                                  interface, diffusion)
             for k in ti.static(range(N_EVAP_OUT)):
                 out[c, j, k] = s[k]
 
@@ -581,3 +622,67 @@ def throw_off_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3), n_layers: ti.
                 steps[c, j, TI_V_ACC], steps[c, j, TI_H_POOL], steps[c, j, TI_ACCEL],
                 steps[c, j, TI_V_PISTON], steps[c, j, TI_ETA_OIL], steps[c, j, TI_RHO_OIL],
                 steps[c, j, TI_BORE], steps[c, j, TI_DT], n_layers)
+
+
+@ti.kernel
+def evaporation_liner_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
+                            t_liner: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                            liner_grid: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                            z_free_top: ti.types.ndarray(dtype=ti.f64, ndim=1),
+                            scalars: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                            out: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                            interface: ti.template(), diffusion: ti.template()):
+    """Evaporated mass flow [kg/s] from the free liner surface of every case c at step j.
+
+    The free surface runs from z_free_top[c] (the top ring's top edge at TDC) to
+    steps[c, j, EL_Z_FREE]; the flux (evaporation_flux, strongly nonlinear in
+    the temperature) is summed over the liner nodes z_k = liner_grid[c, 0] +
+    k liner_grid[c, 1] at their own temperature t_liner[c, k] [K], each node
+    weighted by pi D times the length of its cell [z_k - dz/2, z_k + dz/2]
+    that lies on the free surface (eq. 77-78 node by node). Exactly 0 with no
+    film, no free surface or zero vapour pressure."""
+    for c, j in ti.ndrange(steps.shape[0], steps.shape[1]):
+        z0 = liner_grid[c, 0]
+        dz = liner_grid[c, 1]
+        z_a = z_free_top[c]
+        z_b = steps[c, j, EL_Z_FREE]
+        h = steps[c, j, EL_H_FILM]
+        total = 0.0
+        if z_b > z_a and h > 0.0:
+            for k in range(t_liner.shape[1]):
+                lo = z0 + (k - 0.5) * dz
+                w = ti.min(lo + dz, z_b) - ti.max(lo, z_a)
+                if w > 0.0:
+                    total = total + w * evaporation_flux(
+                        steps[c, j, EL_P_GAS], steps[c, j, EL_T_GAS], t_liner[c, k], h,
+                        steps[c, j, EL_V_PISTON], scalars[c, CS_SPEED_RPM], scalars[c, CS_BORE],
+                        scalars[c, CS_SWIRL_RATIO], scalars[c, CS_MOLAR_MASS],
+                        scalars[c, CS_ANTOINE_A], scalars[c, CS_ANTOINE_B],
+                        scalars[c, CS_ANTOINE_C], scalars[c, CS_EFFECTIVE_DENSITY],
+                        interface, diffusion)
+        out[c, j] = ti.math.pi * scalars[c, CS_BORE] * total
+
+
+@ti.kernel
+def throw_off_cycle_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3), n_layers: ti.i32,
+                          out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+    """Throw-off [kg/s] over one cycle of every case c, steps in crank order.
+
+    steps[c, j, TI_V_ACC] is the volume accumulated at the top ring's leading
+    edge at step j as the ring pack left it (eq. 104). The oil thrown off
+    earlier in the same upstroke is no longer there: each step sees
+    V_acc - (thrown so far this upstroke), so the cap of eq. 103 holds for the
+    upstroke as a whole, not only per step. The count restarts when the
+    piston moves down (v_piston >= 0)."""
+    for c in range(steps.shape[0]):
+        thrown = 0.0
+        for j in range(steps.shape[1]):
+            if steps[c, j, TI_V_PISTON] >= 0.0:
+                thrown = 0.0
+            available = ti.max(steps[c, j, TI_V_ACC] - thrown, 0.0)
+            m = throw_off_mass_flow(
+                available, steps[c, j, TI_H_POOL], steps[c, j, TI_ACCEL],
+                steps[c, j, TI_V_PISTON], steps[c, j, TI_ETA_OIL], steps[c, j, TI_RHO_OIL],
+                steps[c, j, TI_BORE], steps[c, j, TI_DT], n_layers)
+            thrown = thrown + m * steps[c, j, TI_DT] / steps[c, j, TI_RHO_OIL]
+            out[c, j] = m

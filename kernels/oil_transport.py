@@ -49,6 +49,20 @@ def film_at(c: ti.i32, z: ti.f64, z0: ti.f64, dz: ti.f64, liner: ti.template()) 
 
 
 @ti.func
+def mean_film(c: ti.i32, z_a: ti.f64, z_b: ti.f64, z0: ti.f64, dz: ti.f64,
+              liner_film: ti.template()) -> ti.f64:
+    """Mean film [m] of the nodes in (z_a, z_b]; 0 when the range holds no node."""
+    r = node_range(z0, dz, liner_film.shape[1], z_a, z_b)
+    total = 0.0
+    for j in range(r[0], r[1]):
+        total = total + liner_film[c, j]
+    mean = 0.0
+    if r[1] > r[0]:
+        mean = total / (r[1] - r[0])
+    return mean
+
+
+@ti.func
 def pick_up(c: ti.i32, z_a: ti.f64, z_b: ti.f64, z0: ti.f64, dz: ti.f64,
             liner_film: ti.template()) -> ti.f64:
     """Remove the film of the nodes in (z_a, z_b] and return its volume [m^2]."""

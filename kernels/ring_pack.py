@@ -87,7 +87,9 @@ TR_FILM = 9          # film left on the liner behind the face [m]
 TR_ITER = 10         # Newton iterations
 TR_SWEEPS = 11       # Reynolds sweeps
 TR_WTENSION = 12     # pretension load [N/m]
-N_TRACE = 13
+TR_POOL_LEAD = 13    # oil pool at the leading edge after the step, before an oil ring drains it [m^2]
+TR_FREE_FILM = 14    # top face only: mean film on the liner it uncovered above it since TDC [m]
+N_TRACE = 15
 
 # columns of lube_totals[c, :]
 LT_CHANGE = 0        # max over faces of the relative change of the geometric-mean h (eq. 106)
@@ -238,6 +240,13 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         rest = ot.deposit(c, ti.min(z_te, z_te_prev), ti.max(z_te, z_te_prev), q_out * dt, h_cap,
                           z0, dz, liner_film)
         face_state[c, f, trail_col] = face_state[c, f, trail_col] + rest
+        face_trace[c, f, TR_POOL_LEAD, step] = face_state[c, f, pool_col]
+        free_film = 0.0
+        if f == 0:
+            # the free liner surface above the top ring (evaporation, eq. 77-78)
+            free_film = ot.mean_film(c, face_geom[c, f, FG_Z] - 0.5 * b, zc - 0.5 * b, z0, dz,
+                                     liner_film)
+        face_trace[c, f, TR_FREE_FILM, step] = free_film
         if face_geom[c, f, FG_DRAIN] > 0.5:
             lube_totals[c, LT_OIL_DRAINED] = lube_totals[c, LT_OIL_DRAINED] + \
                 face_state[c, f, FS_POOL_TOP] + face_state[c, f, FS_POOL_BOTTOM]

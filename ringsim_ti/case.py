@@ -184,6 +184,8 @@ class Operating:
     p_cyl: str = q("", "CSV file of the cylinder pressure trace (crank_angle_deg, p_cyl_Pa "
                    "[, T_gas_K]), relative to the case file; 0..720 deg, firing TDC at 360 deg")
     crankcase_pressure: float = q("Pa", "crankcase pressure", 101325.0, lo=1e4, hi=1e6)
+    fuel_flow: float = q("kg/s", "measured fuel flow of the engine (all cylinders), for the "
+                         "oil consumption to fuel ratio (0: not known)", 0.0, lo=0.0, hi=10.0)
     name: str = q("", "label of the operating point (default: <speed>rpm_<load %>)", "")
 
 
@@ -227,6 +229,22 @@ class Numerics:
 
 
 @dataclass(frozen=True, kw_only=True)
+class Consumption:
+    diffusion: str = q("", "diffusion coefficient of oil vapour in the charge: kinetic gas "
+                       "theory (Fuller-Schettler-Giddings, D ~ T^1.75/p) or the thesis' "
+                       "Stokes-Einstein relation (eq. 123, a liquid-phase law, ~300x lower)",
+                       "kinetic", choices=("kinetic", "stokes_einstein"))
+    vapour_interface: str = q("", "temperature of the vapour pressure at the film: the oil "
+                              "surface (phase equilibrium) or, as eq. 99 prints, the mean of "
+                              "oil surface and charge", "oil_surface",
+                              choices=("oil_surface", "thesis_mean"))
+    swirl_ratio: float = q("1", "charge swirl ratio over the free liner (eq. 129-130)", 2.0,
+                           lo=0.0, hi=10.0)
+    throw_off_layers: int = q("1", "layers of the accumulated oil in the throw-off balance "
+                              "(eq. 100-102)", 20, lo=1, hi=10000)
+
+
+@dataclass(frozen=True, kw_only=True)
 class Case:
     engine: Engine = sub(Engine, "engine geometry")
     piston: Piston = sub(Piston, "piston lands and temperatures")
@@ -236,6 +254,8 @@ class Case:
     operating: Operating = sub(Operating, "operating point")
     gas: Gas = sub(Gas, "blow-by gas properties", default=Gas)
     numerics: Numerics = sub(Numerics, "numerical settings", default=Numerics)
+    consumption: Consumption = sub(Consumption, "oil consumption model settings",
+                                   default=Consumption)
 
     # not case-file fields: where the case came from
     source: str = field(default="", metadata=dict(internal=True))
@@ -252,7 +272,7 @@ class Case:
         return (Path(self.source).parent / self.operating.p_cyl).resolve()
 
 
-SECTIONS = ("engine", "piston", "rings", "liner", "oil", "gas", "numerics")
+SECTIONS = ("engine", "piston", "rings", "liner", "oil", "gas", "numerics", "consumption")
 _library_cache: dict = {}
 
 

@@ -73,7 +73,7 @@ def cmd_run(args) -> int:
         "conventions": "SI units; crank angle 0 = gas-exchange TDC, firing TDC at 360 deg",
     }
     write_store(out, coords, variables, attrs)
-    print(summary_table(cases, gas, result.lube))
+    print(summary_table(cases, gas, result.lube, result.oil))
     n_bad = sum(1 for s in gas.status if s != "ok")
     print(f"\nwrote {out} ({len(cases)} cases, {n_bad} failed)")
     return 0 if n_bad == 0 else 1

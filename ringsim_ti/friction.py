@@ -57,6 +57,12 @@ class LubeResult:
 
 def piston_velocity(cases: list[Case], crank_deg: np.ndarray) -> np.ndarray:
     """Piston velocity [m/s] (B, n) from the kinematics kernel (eq. 1, exact derivative)."""
+    return piston_motion(cases, crank_deg)[:, :, 1]
+
+
+def piston_motion(cases: list[Case], crank_deg: np.ndarray) -> np.ndarray:
+    """Piston displacement from TDC [m], velocity [m/s] and acceleration [m/s^2], all
+    positive towards the crank, as (B, n, 3) from the kinematics kernel (eq. 1)."""
     from .kernels.kinematics import piston_motion_batch
 
     B = len(cases)
@@ -68,7 +74,7 @@ def piston_velocity(cases: list[Case], crank_deg: np.ndarray) -> np.ndarray:
                         col(lambda c: c.engine.stroke / 2), col(lambda c: c.engine.conrod_length),
                         col(lambda c: c.engine.pin_offset),
                         col(lambda c: c.operating.speed * 2 * math.pi / 60), out)
-    return out[:, :, 1]
+    return out
 
 
 def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank) -> LubeResult:

@@ -1,8 +1,8 @@
 """The full model for a batch of cases: one entry point for runs and studies.
 
 ``run_model(cases)`` runs every physics slice that exists (kinematics,
-labyrinth gas flow, ring lubrication and friction; oil consumption is added
-here when it lands) and returns a :class:`ModelResult`. Studies use
+labyrinth gas flow, ring lubrication and friction, and the oil consumption of
+the converged ring-pack cycle) and returns a :class:`ModelResult`. Studies use
 ``ModelResult.scalars()`` for the per-case scalar outputs (sensitivity
 indices, histograms) and ``store_contents()`` for the crank-resolved traces.
 """
@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .case import Case
+from .consumption import ConsumptionResult, oil_consumption
 from .friction import LubeResult
 from .solver import GasResult, run_cycles
 
@@ -22,6 +23,7 @@ class ModelResult:
     cases: list[Case]
     gas: GasResult
     lube: LubeResult | None = None
+    oil: ConsumptionResult | None = None
 
     @property
     def status(self) -> list[str]:
@@ -55,12 +57,18 @@ class ModelResult:
             out["fmep_hd"] = (lu.fmep_hd.sum(axis=1), "Pa", "ring pack hydrodynamic fmep")
             out["fmep_ct"] = (lu.fmep_ct.sum(axis=1), "Pa", "ring pack asperity fmep")
             out["fmep"] = (lu.fmep.sum(axis=1), "Pa", "ring pack fmep")
+        oc = self.oil
+        if oc is not None:
+            out["loc_evaporation"] = (oc.loc_evaporation, "g/h", "oil consumption by evaporation")
+            out["loc_blowback"] = (oc.loc_blowback, "g/h", "oil consumption by blow-back")
+            out["loc_throwoff"] = (oc.loc_throwoff, "g/h", "oil consumption by throw-off")
+            out["loc_total"] = (oc.loc_total, "g/h", "total oil consumption")
         return out
 
     def store_contents(self):
         from .results import store_contents
 
-        return store_contents(self.cases, self.gas, self.lube)
+        return store_contents(self.cases, self.gas, self.lube, self.oil)
 
 
 def run_model(cases: list[Case], progress=None, arch: str = "cpu", batch=None) -> ModelResult:
@@ -76,4 +84,5 @@ def run_model(cases: list[Case], progress=None, arch: str = "cpu", batch=None) -
                          "must be equal for all cases of one batch")
     coupled = physics.pop() == "ring_pack"
     gas, lube = run_cycles(cases, batch=batch, progress=progress, arch=arch, coupled=coupled)
-    return ModelResult(cases, gas, lube)
+    oil = oil_consumption(cases, gas, lube) if coupled else None
+    return ModelResult(cases, gas, lube, oil)

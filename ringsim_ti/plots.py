@@ -13,6 +13,11 @@ REQUIRED = ("crank_angle", "volume", "case_name", "engine_speed", "load", "p_cyl
             "p_interring", "mdot_blowby", "mdot_blowback", "blowby")
 LUBE = ("ring", "moft", "f_friction_hd", "f_friction_ct", "x_inlet", "x_outlet", "fmep_hd",
         "fmep_ct", "fmep")
+OIL = ("mdot_evaporation", "mdot_blowback_oil", "mdot_throwoff", "loc_evaporation",
+       "loc_blowback", "loc_throwoff", "loc_total")
+SOURCES = (("evaporation", "mdot_evaporation", "loc_evaporation"),
+           ("blow-back", "mdot_blowback_oil", "loc_blowback"),
+           ("throw-off", "mdot_throwoff", "loc_throwoff"))
 
 
 def _load(path: Path) -> dict:
@@ -28,9 +33,9 @@ def _load(path: Path) -> dict:
                 raise InputError(str(path), name, "<missing>", "variable needed for the plots "
                                  "is not in the store", "a store written by ringsim run")
         data = {}
-        for name in REQUIRED + LUBE:
+        for name in REQUIRED + LUBE + OIL:
             if name not in f:
-                continue   # a gas-flow-only store has no lubrication results
+                continue   # a gas-flow-only store has no lubrication or oil results
             ds = f[name]
             data[name] = ds.asstr()[()] if h5py.check_string_dtype(ds.dtype) else ds[()]
     return data
@@ -75,6 +80,8 @@ def plot_store(store: Path, outdir: Path) -> list[Path]:
         files.append(path)
     if "moft" in d:
         files += _plot_lubrication(d, outdir, plt)
+    if "loc_total" in d:
+        files += _plot_oil_consumption(d, outdir, plt)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     speed, load, bb = d["engine_speed"], d["load"], d["blowby"]
     for ld in np.unique(load):
@@ -140,6 +147,48 @@ def _plot_lubrication(d: dict, outdir: Path, plt) -> list[Path]:
         ax.grid(alpha=0.3, axis="y")
         fig.tight_layout()
         path = outdir / f"fmep_{100 * ld:.0f}pct.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+    return files
+
+
+def _plot_oil_consumption(d: dict, outdir: Path, plt) -> list[Path]:
+    """Oil mass flows into the chamber per case; stacked LOC bars per speed (thesis
+    Fig. 85-88)."""
+    phi = d["crank_angle"]
+    files = []
+    for i, name in enumerate(d["case_name"]):
+        fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+        for ax, (label, rate, _) in zip(axes, SOURCES):
+            ax.plot(phi, d[rate][i] * 1e6, lw=1.0)
+            ax.set_ylabel(f"{label}\n[mg/s]")
+            ax.grid(alpha=0.3)
+        axes[0].set_title(f"{name}: oil mass flow into the chamber, one cylinder")
+        axes[-1].set_xlabel("crank angle [deg] (firing TDC at 360)")
+        fig.tight_layout()
+        path = outdir / f"oil_consumption_{_safe(str(name))}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+    speed, load = d["engine_speed"], d["load"]
+    for ld in np.unique(load):
+        sel = np.flatnonzero(load == ld)
+        sel = sel[np.argsort(speed[sel])]
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        x = np.arange(sel.size)
+        bottom = np.zeros(sel.size)
+        for label, _, loc in SOURCES:
+            ax.bar(x, d[loc][sel], 0.6, bottom=bottom, label=label)
+            bottom = bottom + d[loc][sel]
+        ax.set_xticks(x, [f"{speed[i]:.0f}" for i in sel])
+        ax.set_xlabel("engine speed [rpm]")
+        ax.set_ylabel("oil consumption [g/h]")
+        ax.set_title(f"oil consumption by source, engine, {100 * ld:.0f} % load")
+        ax.legend()
+        ax.grid(alpha=0.3, axis="y")
+        fig.tight_layout()
+        path = outdir / f"loc_{100 * ld:.0f}pct.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         files.append(path)

@@ -8,8 +8,9 @@ from .solver import GasResult
 from .store import Variable
 
 
-def store_contents(cases: list[Case], gas: GasResult, lube=None) -> tuple[dict, dict]:
-    """(coords, variables) of the result store for one batch (lube: a LubeResult or None)."""
+def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tuple[dict, dict]:
+    """(coords, variables) of the result store for one batch (lube: a LubeResult, oil: a
+    ConsumptionResult, each or None)."""
     ring_names = cases[0].ring_names
     n_rings = len(ring_names)
     seat = np.zeros((len(cases), n_rings, gas.crank_angle.size), dtype=np.int8)
@@ -53,7 +54,33 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None) -> tuple[dict, 
     }
     if lube is not None:
         variables.update(lube_variables(lube))
+    if oil is not None:
+        variables.update(consumption_variables(oil))
     return coords, variables
+
+
+def consumption_variables(oil) -> dict:
+    """Store variables of the oil consumption results."""
+    cc = ("case", "crank_angle")
+    return {
+        "mdot_evaporation": Variable(cc, oil.mdot_evaporation, "kg/s", "oil evaporating from "
+                                     "the free liner surface above the top ring, one cylinder"),
+        "mdot_blowback_oil": Variable(cc, oil.mdot_blowback_oil, "kg/s", "oil entrained into "
+                                      "the chamber by the blow-back gas, one cylinder"),
+        "mdot_throwoff": Variable(cc, oil.mdot_throwoff, "kg/s", "oil thrown off the top "
+                                  "ring's leading edge into the chamber, one cylinder"),
+        "loc_evaporation": Variable(("case",), oil.loc_evaporation, "g/h",
+                                    "oil consumption by evaporation, engine (all cylinders)"),
+        "loc_blowback": Variable(("case",), oil.loc_blowback, "g/h",
+                                 "oil consumption by blow-back entrainment, engine"),
+        "loc_throwoff": Variable(("case",), oil.loc_throwoff, "g/h",
+                                 "oil consumption by throw-off, engine"),
+        "loc_total": Variable(("case",), oil.loc_total, "g/h", "total oil consumption, engine"),
+        "loc_fuel_ratio": Variable(("case",), oil.loc_fuel_ratio, "1", "oil consumption over "
+                                   "the measured fuel flow (NaN: fuel flow not given)"),
+        "land_oil_film": Variable(("case",), oil.land_oil_film, "m", "mean oil film on the "
+                                  "second land used for the blow-back entrainment"),
+    }
 
 
 def lube_variables(lube) -> dict:
@@ -98,15 +125,17 @@ def resolved_toml(cases: list[Case]) -> str:
     return to_toml({"case": {c.name: case_to_dict(c) for c in cases}})
 
 
-def summary_table(cases: list[Case], gas: GasResult, lube=None) -> str:
+def summary_table(cases: list[Case], gas: GasResult, lube=None, oil=None) -> str:
     """Per-case summary: speed, load, blow-by, peak interring pressures, per-ring fmep
-    (HD / CT / total), cycles, status."""
+    (HD / CT / total), oil consumption by source, cycles, status."""
     vol_heads = [f"max {v} [bar]" for v in gas.volume_names]
     ring_heads = []
     if lube is not None:
         for r in lube.ring_names:
             ring_heads += [f"fmep {r} HD/CT/tot [kPa]"]
         ring_heads += ["fmep pack [kPa]"]
+    if oil is not None:
+        ring_heads += ["LOC evap/blow-back/throw-off [g/h]", "LOC [g/h]"]
     heads = ["case", "speed [rpm]", "load [%]", "blow-by [l/min]", *vol_heads, *ring_heads,
              "cycles", "status"]
     peak = gas.p_interring.max(axis=2) / 1e5
@@ -118,6 +147,10 @@ def summary_table(cases: list[Case], gas: GasResult, lube=None) -> str:
                 ring_cols.append(f"{lube.fmep_hd[i, j] / 1e3:.2f}/{lube.fmep_ct[i, j] / 1e3:.2f}/"
                                  f"{lube.fmep[i, j] / 1e3:.2f}")
             ring_cols.append(f"{lube.fmep[i].sum() / 1e3:.2f}")
+        if oil is not None:
+            ring_cols.append(f"{oil.loc_evaporation[i]:.3g}/{oil.loc_blowback[i]:.3g}/"
+                             f"{oil.loc_throwoff[i]:.3g}")
+            ring_cols.append(f"{oil.loc_total[i]:.3g}")
         rows.append([c.name, f"{c.operating.speed:.0f}", f"{100 * c.operating.load:.0f}",
                      f"{gas.blowby[i]:.3f}", *[f"{p:.2f}" for p in peak[i]], *ring_cols,
                      f"{gas.cycles[i]}", gas.status[i]])

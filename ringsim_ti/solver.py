@@ -42,6 +42,7 @@ class GasResult:
     cycle_change: np.ndarray         # (B,) last cycle's relative pressure change
     substeps: np.ndarray             # (B,) RK4 sub-steps in the last cycle
     status: list[str] = field(default_factory=list)
+    t_gas: np.ndarray | None = None  # (B, n_steps) K charge temperature from the trace (NaN: none)
     change_history: np.ndarray | None = None   # (cycles, B) relative change per cycle
 
 
@@ -191,7 +192,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         p_state_end=p_state, blowby=blowby_l_per_min(totals[:, CT_MASS_OUT], speed, cylinders),
         cycles=cycles, converged=converged, cycle_change=totals[:, CT_CHANGE].copy(),
         substeps=totals[:, CT_SUBSTEPS].copy(), status=list(reason),
-        change_history=np.array(history))
+        t_gas=_table_at(batch.t_gas_table, crank), change_history=np.array(history))
     lube_result = None
     if coupled:
         from .friction import lube_result_from_traces

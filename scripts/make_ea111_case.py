@@ -26,6 +26,9 @@ TOP_LAND = {2500: 76.37e-3, 3000: 76.38e-3, 3500: 76.39e-3, 4000: 76.40e-3, 4500
             5000: 76.41e-3}
 SECOND_LAND = {2500: 75.86e-3, 3000: 75.88e-3, 3500: 75.88e-3, 4000: 75.89e-3, 4500: 75.90e-3,
                5000: 75.91e-3}
+# Appendix C, Table C.1: measured fuel flow on the WOT power curve [kg/h] (for the
+# oil consumption to fuel ratio; not measured at part load)
+FUEL_FLOW_WOT = {2500: 7.84, 3000: 9.77, 3500: 10.70, 4000: 11.69, 4500: 12.21, 5000: 12.70}
 # Effective groove-flank seal gap: the one calibrated parameter (fitted on the
 # 100 % load blow-by only, scripts/validate_blowby.py --calibrate).
 SEAL_GAP_DEFAULT = 3.5e-6
@@ -63,13 +66,15 @@ def case_text(seal_gap: float, oil: str = "5W40", physics: str = "gas_flow",
     for speed in SPEEDS:
         for load in loads:
             lands, grooves = piston_temperatures(speed, load)
+            fuel = (f"fuel_flow = {FUEL_FLOW_WOT[speed] / 3600:.6e}      # kg/s "
+                    f"({FUEL_FLOW_WOT[speed]} kg/h, Table C.1, WOT)\n" if load == 1.0 else "")
             ops.append(f"""
 [[operating_point]]
 name = "{speed}rpm_{int(load * 100)}%"
 speed = {speed}.0
 load = {load}
 p_cyl = "traces/p_cyl_{speed}_{int(load * 100)}.csv"
-[operating_point.piston]
+{fuel}[operating_point.piston]
 land_diameter = [{TOP_LAND[speed]!r}, {SECOND_LAND[speed]!r}, {SECOND_LAND[speed]!r}]
 land_temperature = {lands}
 groove_temperature = {grooves}

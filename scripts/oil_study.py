@@ -3,8 +3,9 @@
 Runs cases/ea111/full_load_ring_pack_<variant>.toml (coupled ring pack, 6
 full-load points each) as one batch and prints per-ring fmep tables (HD / CT /
 total, kPa) like thesis Tables 26-30 and 33-35, the pack's share of the
-engine's measured fmep (Table 25), the CR minimum film range and the solver
-statistics. Default variants: the oils of ch. 7.1; the surface study of ch.
+engine's measured fmep (Table 25), the CR minimum film range, the solver
+statistics, and the oil consumption by source in g/h with its share of the
+measured fuel flow (Table C.1) next to the pack fmep (Tables 23, 36-38). Default variants: the oils of ch. 7.1; the surface study of ch.
 7.2 is ``--variants nitrided CrN DLC``.
 
     python scripts/oil_study.py [--variants 5W40 0W30 0W20]
@@ -63,6 +64,17 @@ def main() -> int:
           f"{lu.reynolds_sweeps_mean.mean():.0f}, max {lu.reynolds_sweeps_max.max():.0f}")
     print(f"face-steps with a radial force residual > 1 %: "
           f"{100 * lu.unbalanced_fraction.mean():.2f} % (mean over cases)")
+    oc = res.oil
+    print("\noil consumption of the engine [g/h] by source, and as a share of the measured fuel "
+          "flow (Table C.1)")
+    print(f"{'variant':>9} {'speed [rpm]':>11} {'evaporation':>12} {'blow-back':>10} "
+          f"{'throw-off':>10} {'total':>8} {'LOC/fuel':>9} {'pack fmep [kPa]':>16}")
+    for k, variant in enumerate(variants):
+        for i in range(k * 6, k * 6 + 6):
+            print(f"{variant:>9} {cases[i].operating.speed:11.0f} {oc.loc_evaporation[i]:12.3f} "
+                  f"{oc.loc_blowback[i]:10.4f} {oc.loc_throwoff[i]:10.2e} "
+                  f"{oc.loc_total[i]:8.3f} {oc.loc_fuel_ratio[i]:9.3%} "
+                  f"{lu.fmep[i].sum() / 1e3:16.2f}")
     print(f"cases ok: {sum(s == 'ok' for s in gas.status)} of {len(cases)}")
     return 0
 

@@ -191,7 +191,16 @@ def test_ring_pack_run_stores_lubrication_results(capsys, tmp_path):
     assert ds["moft"].dims == ("case", "ring", "crank_angle")
     assert ds["fmep"].dims == ("case", "ring")
     np.testing.assert_allclose(ds["fmep"].values, ds["fmep_hd"].values + ds["fmep_ct"].values)
+    assert "LOC evap/blow-back/throw-off [g/h]" in stdout
+    for name, unit in (("mdot_evaporation", "kg/s"), ("mdot_blowback_oil", "kg/s"),
+                       ("mdot_throwoff", "kg/s")):
+        assert ds[name].attrs["units"] == unit and ds[name].dims == ("case", "crank_angle")
+    for name in ("loc_evaporation", "loc_blowback", "loc_throwoff", "loc_total"):
+        assert ds[name].attrs["units"] == "g/h" and ds[name].dims == ("case",)
+    np.testing.assert_allclose(ds["loc_total"].values, ds["loc_evaporation"].values
+                               + ds["loc_blowback"].values + ds["loc_throwoff"].values)
     ds.close()
     plots = tmp_path / "plots"
     assert _run_cli(capsys, ["plot", str(out), "-o", str(plots)])[0] == 0
     assert list(plots.glob("lubrication_*.png")) and (plots / "fmep_100pct.png").exists()
+    assert list(plots.glob("oil_consumption_*.png")) and (plots / "loc_100pct.png").exists()

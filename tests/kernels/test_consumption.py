@@ -40,10 +40,12 @@ def properties(t, p=1.0e5, row=None):
     return out[0]
 
 
-def evaporation(steps, rows, interface=cs.INTERFACE_SURFACE):
+def evaporation(steps, rows, interface=cs.INTERFACE_SURFACE,
+                diffusion=cs.DIFFUSION_STOKES_EINSTEIN):
     steps = np.ascontiguousarray(steps, dtype=np.float64)
     out = np.zeros(steps.shape[:2] + (cs.N_EVAP_OUT,))
-    cs.evaporation_batch(steps, np.ascontiguousarray(rows, dtype=np.float64), out, interface)
+    cs.evaporation_batch(steps, np.ascontiguousarray(rows, dtype=np.float64), out, interface,
+                         diffusion)
     return out
 
 
@@ -373,3 +375,142 @@ def test_throw_off_batch_equals_single():
     batch = throw_off(steps)
     for k in range(steps.shape[0]):
         np.testing.assert_allclose(batch[k], throw_off(steps[k:k + 1])[0], rtol=1e-12, atol=0.0)
+
+
+# --- kinetic-theory diffusion (Fuller-Schettler-Giddings) -------------------------
+def test_fuller_diffusivity_against_measured_water_in_air():
+    """Measured D(H2O-air) = 0.260 cm^2/s at 298.2 K, 1 atm (Cussler, Diffusion, 3rd ed.,
+    Table 5.1-1); the correlation's stated accuracy is ~5 % (Poling et al., ch. 11).
+    Hand value with V(H2O) = 13.1, V(air) = 19.7: 0.2503 cm^2/s."""
+    steps = np.array([[evap_step(p=101325.0, t_gas=298.2)]])
+    out = evaporation(steps, [case_row(m=0.018015)], diffusion=cs.DIFFUSION_KINETIC)
+    # the evaporation path gives the oil's (alkane) volume; check the scaling law instead
+    # and the water value through the same formula written out by hand below
+    m_ab = 2.0 / (1.0 / 18.015 + 1.0 / 28.96)
+    d_hand = 1.43e-3 * 298.2 ** 1.75 / (1.01325 * m_ab ** 0.5
+                                        * (13.1 ** (1 / 3) + 19.7 ** (1 / 3)) ** 2) * 1e-4
+    assert d_hand == pytest.approx(0.260e-4, rel=0.05)
+    # the kernel's alkane volume for M = 18.015 g/mol is that of "CnH2n+2" with n = 1.14,
+    # 15.9 n + 2.31 (2 n + 2) = 27.0; the kernel must equal the same formula with it
+    n_c = (18.015 - 2.016) / 14.027
+    v_a = 15.9 * n_c + 2.31 * (2 * n_c + 2)
+    d_kernel = 1.43e-3 * 298.2 ** 1.75 / (1.01325 * m_ab ** 0.5
+                                          * (v_a ** (1 / 3) + 19.7 ** (1 / 3)) ** 2) * 1e-4
+    assert out[0, 0, cs.EV_D_AB] == pytest.approx(d_kernel, rel=1e-12)
+
+
+def test_fuller_diffusivity_scales_as_kinetic_theory():
+    """D ~ T^1.75 / p at fixed composition; n-octane (M = 114.23 g/mol, C8H18) in air at
+    1 atm and 300 K against the correlation written out by hand (0.0663 cm^2/s)."""
+    steps = np.array([[evap_step(p=p, t_gas=t) for p, t in
+                       ((101325.0, 300.0), (20 * 101325.0, 300.0), (101325.0, 1500.0))]])
+    d = evaporation(steps, [case_row(m=0.11423)], diffusion=cs.DIFFUSION_KINETIC)[0, :,
+                                                                                  cs.EV_D_AB]
+    assert d[0] / d[1] == pytest.approx(20.0, rel=1e-13)
+    assert d[2] / d[0] == pytest.approx(5.0 ** 1.75, rel=1e-13)
+    v_octane = 15.9 * 8 + 2.31 * 18                      # C8H18: 168.78
+    m_ab = 2.0 / (1.0 / 114.23 + 1.0 / 28.96)
+    d_hand = 1.43e-3 * 300.0 ** 1.75 / (1.01325 * m_ab ** 0.5
+                                        * (v_octane ** (1 / 3) + 19.7 ** (1 / 3)) ** 2) * 1e-4
+    assert d[0] == pytest.approx(d_hand, rel=1e-4)       # n from M: 7.9999..., not 8
+
+
+def test_kinetic_diffusion_is_far_above_stokes_einstein_in_the_gas():
+    """The liquid-phase Stokes-Einstein law (eq. 123) gives ~3e-8 m^2/s for the oil
+    vapour in air at 1 bar; kinetic theory ~1e-5 (module notes item 3)."""
+    steps = np.array([[evap_step(p=1.0e5, t_gas=450.0)]])
+    se = evaporation(steps, [case_row()], diffusion=cs.DIFFUSION_STOKES_EINSTEIN)[0, 0]
+    kin = evaporation(steps, [case_row()], diffusion=cs.DIFFUSION_KINETIC)[0, 0]
+    assert 1e-8 < se[cs.EV_D_AB] < 1e-7
+    assert 3e-6 < kin[cs.EV_D_AB] < 3e-5
+    assert kin[cs.EV_MDOT] > se[cs.EV_MDOT]
+
+
+# --- evaporation from the free liner, node by node ---------------------------------
+def liner_evaporation(steps, t_liner, z0, dz, z_top, rows, diffusion=cs.DIFFUSION_KINETIC):
+    steps = np.ascontiguousarray(steps, dtype=np.float64)
+    B = steps.shape[0]
+    out = np.zeros(steps.shape[:2])
+    cs.evaporation_liner_batch(steps, np.ascontiguousarray(t_liner, dtype=np.float64),
+                               np.array([[z0, dz]] * B), np.full(B, z_top),
+                               np.ascontiguousarray(rows, dtype=np.float64), out,
+                               cs.INTERFACE_SURFACE, diffusion)
+    return out
+
+
+def liner_step(p=20e5, t_gas=1500.0, h=1e-6, z_free=0.05, v=-10.0):
+    return [p, t_gas, h, z_free, v]
+
+
+def test_liner_evaporation_uniform_temperature_equals_free_area_formula():
+    """At a uniform liner temperature the node sum equals pi D s_free flux (eq. 77-78,
+    evaporation_batch with the exposed length s_free), for free lengths that end
+    inside a cell."""
+    nz, z0, dz = 200, -0.6e-3, 0.5e-3
+    t_liner = np.full((1, nz), 453.0)
+    z_top = -0.6e-3
+    lengths = np.array([0.0123, 0.05, 0.0801])
+    steps = [[liner_step(z_free=z_top + s) for s in lengths]]
+    got = liner_evaporation(steps, t_liner, z0, dz, z_top, [case_row()])[0]
+    ref = evaporation([[evap_step(length=s) for s in lengths]], [case_row()],
+                      diffusion=cs.DIFFUSION_KINETIC)[0, :, cs.EV_MDOT]
+    np.testing.assert_allclose(got, ref, rtol=1e-12)
+
+
+def test_liner_evaporation_limits_and_temperature_profile():
+    nz, z0, dz = 200, -0.6e-3, 0.5e-3
+    z = z0 + dz * np.arange(nz)
+    hot_top = 453.0 - 400.0 * np.clip(z, 0, None)          # the liner cools downwards
+    steps = [[liner_step(h=0.0), liner_step(z_free=-0.6e-3), liner_step(z_free=-1e-3),
+              liner_step(), liner_step(z_free=0.08)]]
+    out = liner_evaporation(steps, hot_top[None, :], z0, dz, -0.6e-3, [case_row()])[0]
+    assert out[0] == 0.0 and out[1] == 0.0 and out[2] == 0.0   # no film / no free surface
+    assert 0.0 < out[3] < out[4]
+    # a cooler strip adds less than the same length at the top temperature
+    uniform = liner_evaporation([[liner_step(z_free=0.08)]], np.full((1, nz), 453.0), z0, dz,
+                                -0.6e-3, [case_row()])[0, 0]
+    assert out[4] < uniform
+    # an oil without vapour pressure evaporates nothing
+    none = liner_evaporation([[liner_step()]], hot_top[None, :], z0, dz, -0.6e-3,
+                             [case_row(a=-1.0e3)])[0, 0]
+    assert none == 0.0
+
+
+def test_liner_evaporation_batch_equals_single():
+    rng = np.random.default_rng(8)
+    nz, z0, dz = 150, -0.6e-3, 0.5e-3
+    B, n = 5, 7
+    steps = np.empty((B, n, cs.N_EVAP_LINER_INPUTS))
+    steps[..., cs.EL_P_GAS] = rng.uniform(1e5, 60e5, (B, n))
+    steps[..., cs.EL_T_GAS] = rng.uniform(400.0, 2200.0, (B, n))
+    steps[..., cs.EL_H_FILM] = rng.uniform(0.0, 2e-6, (B, n))
+    steps[..., cs.EL_Z_FREE] = rng.uniform(-1e-3, 0.07, (B, n))
+    steps[..., cs.EL_V_PISTON] = rng.uniform(-20.0, 20.0, (B, n))
+    t_liner = rng.uniform(400.0, 480.0, (B, nz))
+    rows = np.array([case_row(speed=s) for s in rng.uniform(1000, 6000, B)])
+    batch = liner_evaporation(steps, t_liner, z0, dz, -0.6e-3, rows)
+    for k in range(B):
+        single = liner_evaporation(steps[k:k + 1], t_liner[k:k + 1], z0, dz, -0.6e-3,
+                                   rows[k:k + 1])
+        np.testing.assert_allclose(batch[k], single[0], rtol=1e-12, atol=0.0)
+
+
+# --- throw-off over a cycle: the cap holds for the upstroke -------------------------
+def test_throw_off_cycle_never_exceeds_the_upstroke_accumulation():
+    n = 120
+    dt = 1e-4
+    v = np.where(np.arange(n) < 60, -0.17, 0.17)           # end of an upstroke, then down
+    v_acc = np.linspace(1e-12, 2e-12, n)                   # the pool the ring pack left
+    steps = np.array([[to_step(v_acc=v_acc[j], h_pool=50e-6, accel=3e4, v=v[j], dt=dt)
+                       for j in range(n)]])
+    out = np.zeros((1, n))
+    cs.throw_off_cycle_batch(steps, 20, out)
+    thrown = out[0] * dt / 850.0
+    up = v < 0
+    assert thrown[up].sum() <= v_acc[up].max() * (1 + 1e-12)
+    assert thrown[up].sum() > 0.0
+    assert np.all(thrown[~up] == 0.0)                      # the downstroke throws nothing
+    # per step it never takes more than throw_off_batch (per-step cap) would
+    single = throw_off(steps)[0] * dt / 850.0
+    assert np.all(thrown <= single * (1 + 1e-12))
+    assert single[up].sum() > v_acc[up].max()              # a per-step cap alone would not hold

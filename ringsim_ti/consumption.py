@@ -1,0 +1,170 @@
+"""Lubricating oil consumption of the converged cycle [thesis ch. 4.11, 6.6].
+
+From the ring pack's converged cycle (films, pools, gas flows) the kernels of
+:mod:`ringsim_ti.kernels.consumption` give, per case and crank step, the oil
+mass flows into the combustion chamber from three sources:
+
+* evaporation from the free liner surface above the top ring: the surface
+  runs from the top ring's top edge at TDC to its current top edge, node by
+  node at the liner temperature there, with the mean film the ring left on it
+  (``TR_FREE_FILM`` of the top face);
+* blow-back entrainment (eq. 105): the reverse gas flow through the top ring
+  carries oil from the second land, whose film is taken from the model: the
+  cycle mean of the film the top ring leaves below it on the up-strokes and
+  the second ring leaves above it on the down-strokes (the thesis assumed
+  ~1 um, ch. 6.6.2); the gas layer is the second land's radial clearance
+  minus that film on liner and piston; gas and oil properties at the second
+  land's temperature and pressure;
+* throw-off (eq. 100-104) of the oil the top ring accumulates at its leading
+  edge on the up-stroke (``TR_POOL_LEAD``, times pi D), the pool's radial
+  height taken as the larger of the gap at the ring's top edge (minimum film
+  plus crown height) and the height of a 45-degree fillet of the pool's
+  cross-section.
+
+Coupling is one-way: the oil lost (micrograms per cycle) is not taken off the
+films of the next cycle, as in the thesis. LOC is the cycle-mean mass flow of
+one cylinder times the number of cylinders, in g/h.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .batch import case_column
+from .case import Case
+from .friction import LubeResult, piston_motion
+from .kernels import consumption as cs
+from .kernels import ring_pack as rp
+from .lubrication import vogel_viscosity
+from .solver import GasResult
+from .constants import R_UNIVERSAL
+
+KG_PER_S_TO_G_PER_H = 3.6e6
+INTERFACE = {"oil_surface": cs.INTERFACE_SURFACE, "thesis_mean": cs.INTERFACE_THESIS}
+DIFFUSION = {"kinetic": cs.DIFFUSION_KINETIC, "stokes_einstein": cs.DIFFUSION_STOKES_EINSTEIN}
+
+
+@dataclass
+class ConsumptionResult:
+    mdot_evaporation: np.ndarray   # (B, n) kg/s, one cylinder
+    mdot_blowback_oil: np.ndarray  # (B, n) kg/s
+    mdot_throwoff: np.ndarray      # (B, n) kg/s
+    loc_evaporation: np.ndarray    # (B,) g/h, engine
+    loc_blowback: np.ndarray       # (B,) g/h
+    loc_throwoff: np.ndarray       # (B,) g/h
+    loc_total: np.ndarray          # (B,) g/h
+    loc_fuel_ratio: np.ndarray     # (B,) 1, LOC / fuel flow (NaN: fuel flow not given)
+    land_oil_film: np.ndarray      # (B,) m, second-land film used for the blow-back
+
+
+def _shared_setting(cases: list[Case], getter, name: str):
+    values = {getter(c) for c in cases}
+    if len(values) != 1:
+        from .errors import InputError
+
+        raise InputError(cases[0].source, name, sorted(values),
+                         "must be equal for all cases of one batch")
+    return values.pop()
+
+
+def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> ConsumptionResult:
+    """Oil mass flows and LOC of every case from its converged ring-pack cycle."""
+    def col(f):
+        return case_column(cases, f)
+
+    B = len(cases)
+    crank = gas.crank_angle
+    n = crank.size
+    motion = piston_motion(cases, crank)                       # (B, n, 3)
+    s, v, a = motion[:, :, 0], motion[:, :, 1], motion[:, :, 2]
+    bore = col(lambda c: c.engine.bore)
+    speed = col(lambda c: c.operating.speed)
+    cylinders = col(lambda c: c.engine.cylinders)
+    top = cases[0].ring_names[0]
+    h_top = col(lambda c: c.rings[top].height)
+    rho_oil = col(lambda c: c.oil.density)
+    dt = (crank[1] - crank[0]) * math.pi / 180.0 / (speed * 2 * math.pi / 60)   # (B,)
+    interface = INTERFACE[_shared_setting(cases, lambda c: c.consumption.vapour_interface,
+                                          "consumption.vapour_interface")]
+    diffusion = DIFFUSION[_shared_setting(cases, lambda c: c.consumption.diffusion,
+                                          "consumption.diffusion")]
+    oil = np.zeros((B, cs.N_CASE_COLUMNS))
+    oil[:, cs.CS_SPEED_RPM] = speed
+    oil[:, cs.CS_BORE] = bore
+    oil[:, cs.CS_SWIRL_RATIO] = col(lambda c: c.consumption.swirl_ratio)
+    oil[:, cs.CS_MOLAR_MASS] = col(lambda c: c.oil.volatility.molar_mass)
+    oil[:, cs.CS_ANTOINE_A] = col(lambda c: c.oil.volatility.antoine_a)
+    oil[:, cs.CS_ANTOINE_B] = col(lambda c: c.oil.volatility.antoine_b)
+    oil[:, cs.CS_ANTOINE_C] = col(lambda c: c.oil.volatility.antoine_c)
+    oil[:, cs.CS_EFFECTIVE_DENSITY] = col(lambda c: c.oil.volatility.effective_density)
+    ft = lube.face_trace
+
+    # evaporation from the free liner above the top ring
+    z = lube.liner_z
+    t_liner = np.array([np.interp(z, c.liner.temperature_position, c.liner.temperature)
+                        for c in cases])
+    ev = np.zeros((B, n, cs.N_EVAP_LINER_INPUTS))
+    ev[:, :, cs.EL_P_GAS] = gas.p_cyl
+    ev[:, :, cs.EL_T_GAS] = gas.t_gas if gas.t_gas is not None else np.nan
+    ev[:, :, cs.EL_H_FILM] = ft[:, 0, rp.TR_FREE_FILM]
+    ev[:, :, cs.EL_Z_FREE] = s - h_top[:, None] / 2
+    ev[:, :, cs.EL_V_PISTON] = v
+    grid = np.column_stack([np.full(B, z[0]), np.full(B, z[1] - z[0])])
+    m_evap = np.zeros((B, n))
+    cs.evaporation_liner_batch(ev, t_liner, grid, np.ascontiguousarray(-h_top / 2), oil, m_evap,
+                               interface, diffusion)
+
+    # blow-back entrainment from the second land
+    film_left = lube.oil_film_left
+    h_land = np.where(v < 0, film_left[:, 0], film_left[:, 1]).mean(axis=1)     # (B,)
+    t_land = col(lambda c: c.piston.land_temperature[1])
+    clearance = (bore - col(lambda c: c.piston.land_diameter[1])) / 2
+    p_land = gas.p_interring[:, gas.volume_names.index("second_land")]
+    props = np.zeros((B, n, cs.N_PROPERTY_OUT))
+    cs.properties_batch(np.repeat(t_land[:, None], n, axis=1), np.ascontiguousarray(p_land),
+                        oil, props)
+    bb = np.zeros((B, n, cs.N_BLOWBACK_INPUTS))
+    bb[:, :, cs.BI_MDOT] = gas.mdot_blowback
+    bb[:, :, cs.BI_ETA_GAS] = props[:, :, cs.PR_ETA_AIR]
+    bb[:, :, cs.BI_ETA_OIL] = vogel_viscosity(
+        t_land, col(lambda c: c.oil.vogel_a), col(lambda c: c.oil.vogel_b),
+        col(lambda c: c.oil.vogel_c))[:, None]
+    bb[:, :, cs.BI_H_OIL] = h_land[:, None]
+    bb[:, :, cs.BI_H_GAS] = (clearance - 2 * h_land)[:, None]
+    bb[:, :, cs.BI_RHO_GAS] = p_land * col(lambda c: c.gas.molar_mass)[:, None] / (
+        R_UNIVERSAL * t_land[:, None])
+    bb[:, :, cs.BI_RHO_OIL] = rho_oil[:, None]
+    m_blow = np.zeros((B, n))
+    cs.blowback_batch(bb, m_blow)
+
+    # throw-off from the top ring's leading edge on the up-stroke
+    pool = ft[:, 0, rp.TR_POOL_LEAD]                                    # m^2
+    crown = col(lambda c: c.rings[top].crown_height)
+    t_ring = np.array([np.interp(s[i], c.liner.temperature_position, c.liner.temperature)
+                       for i, c in enumerate(cases)])
+    th = np.zeros((B, n, cs.N_THROWOFF_INPUTS))
+    th[:, :, cs.TI_V_ACC] = np.where(v < 0, pool, 0.0) * math.pi * bore[:, None]
+    th[:, :, cs.TI_H_POOL] = np.maximum(ft[:, 0, rp.TR_HMIN] + crown[:, None], np.sqrt(2 * pool))
+    th[:, :, cs.TI_ACCEL] = a
+    th[:, :, cs.TI_V_PISTON] = v
+    th[:, :, cs.TI_ETA_OIL] = vogel_viscosity(
+        t_ring, col(lambda c: c.oil.vogel_a)[:, None], col(lambda c: c.oil.vogel_b)[:, None],
+        col(lambda c: c.oil.vogel_c)[:, None])
+    th[:, :, cs.TI_RHO_OIL] = rho_oil[:, None]
+    th[:, :, cs.TI_BORE] = bore[:, None]
+    th[:, :, cs.TI_DT] = dt[:, None]
+    layers = int(_shared_setting(cases, lambda c: c.consumption.throw_off_layers,
+                                 "consumption.throw_off_layers"))
+    m_throw = np.zeros((B, n))
+    cs.throw_off_cycle_batch(th, layers, m_throw)
+
+    def loc(m):
+        return m.mean(axis=1) * cylinders * KG_PER_S_TO_G_PER_H
+
+    total = loc(m_evap) + loc(m_blow) + loc(m_throw)
+    fuel = col(lambda c: c.operating.fuel_flow) * KG_PER_S_TO_G_PER_H
+    ratio = np.divide(total, fuel, out=np.full(B, np.nan), where=fuel > 0)
+    return ConsumptionResult(m_evap, m_blow, m_throw, loc(m_evap), loc(m_blow), loc(m_throw),
+                             total, ratio, h_land)

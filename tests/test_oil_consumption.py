@@ -1,0 +1,93 @@
+"""Oil consumption of the converged cycle (ringsim_ti.consumption): limits that must
+hold exactly, monotonic physics, batch = single, and the LOC bookkeeping.
+
+One-cycle ring-pack runs of two EA111 points supply the films, pools and gas
+flows; what is checked holds for any cycle, converged or not."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from ringsim_ti.case import resolve_cases
+from ringsim_ti.consumption import oil_consumption
+from ringsim_ti.kernels import ring_pack as rp
+from ringsim_ti.solver import run_cycles
+
+from helpers import EA111
+
+
+def one_cycle(cases):
+    return [dataclasses.replace(c, numerics=dataclasses.replace(c.numerics, max_cycles=1,
+                                                                min_cycles=1)) for c in cases]
+
+
+@pytest.fixture(scope="module")
+def pack():
+    by_name = {c.name: c for c in resolve_cases(EA111)}
+    cases = one_cycle([by_name["2500rpm_100%"], by_name["5000rpm_75%"]])
+    gas, lube = run_cycles(cases, coupled=True)
+    return cases, gas, lube
+
+
+def test_loc_is_the_cycle_mean_of_the_sources_for_the_engine(pack):
+    cases, gas, lube = pack
+    oc = oil_consumption(cases, gas, lube)
+    for m, loc in ((oc.mdot_evaporation, oc.loc_evaporation), (oc.mdot_blowback_oil,
+                                                                oc.loc_blowback),
+                   (oc.mdot_throwoff, oc.loc_throwoff)):
+        assert np.all(m >= 0.0)
+        # kg/s of one cylinder, cycle mean, times 3 cylinders, in g/h
+        np.testing.assert_allclose(loc, m.mean(axis=1) * 3 * 3600.0 * 1000.0, rtol=1e-12)
+    np.testing.assert_allclose(oc.loc_total, oc.loc_evaporation + oc.loc_blowback
+                               + oc.loc_throwoff, rtol=1e-14)
+    assert np.all(oc.loc_evaporation > 0.0) and np.all(oc.loc_blowback > 0.0)
+    # fuel ratio: Table C.1 gives the WOT fuel flow only
+    assert oc.loc_fuel_ratio[0] == pytest.approx(oc.loc_total[0] / 7840.0, rel=1e-6)
+    assert np.isnan(oc.loc_fuel_ratio[1])
+    # evaporation happens only while the top ring has uncovered oil-wetted liner
+    free = lube.face_trace[:, 0, rp.TR_FREE_FILM]
+    assert np.all(oc.mdot_evaporation[free == 0.0] == 0.0)
+
+
+def test_no_oil_no_reverse_flow_no_vapour_pressure_give_zero(pack):
+    cases, gas, lube = pack
+    dry = lube.face_trace.copy()
+    dry[:, 0, rp.TR_FREE_FILM] = 0.0
+    oc = oil_consumption(cases, gas, dataclasses.replace(lube, face_trace=dry))
+    assert np.all(oc.loc_evaporation == 0.0)
+    no_back = dataclasses.replace(gas, mdot_blowback=np.minimum(gas.mdot_blowback, 0.0))
+    assert np.all(oil_consumption(cases, no_back, lube).loc_blowback == 0.0)
+    inert = [dataclasses.replace(c, oil=dataclasses.replace(
+        c.oil, volatility=dataclasses.replace(c.oil.volatility, antoine_a=-20.0,
+                                              antoine_b=1e5))) for c in cases]
+    # the least volatile oil the case file allows: p_vap ~ 1e-240 bar
+    assert np.all(oil_consumption(inert, gas, lube).loc_evaporation < 1e-200)
+
+
+def test_hotter_liner_evaporates_more(pack):
+    cases, gas, lube = pack
+    base = oil_consumption(cases, gas, lube).loc_evaporation
+    hot = [dataclasses.replace(c, liner=dataclasses.replace(
+        c.liner, temperature=[t + 15.0 for t in c.liner.temperature])) for c in cases]
+    assert np.all(oil_consumption(hot, gas, lube).loc_evaporation > 1.2 * base)
+
+
+def test_thesis_diffusion_law_evaporates_far_less(pack):
+    """Stokes-Einstein (eq. 123) is a liquid-phase law: ~300x below kinetic theory."""
+    cases, gas, lube = pack
+    se = [dataclasses.replace(c, consumption=dataclasses.replace(
+        c.consumption, diffusion="stokes_einstein")) for c in cases]
+    kinetic = oil_consumption(cases, gas, lube).loc_evaporation
+    thesis = oil_consumption(se, gas, lube).loc_evaporation
+    assert np.all(thesis < kinetic / 10.0)
+
+
+def test_batch_equals_single(pack):
+    cases, gas, lube = pack
+    batch = oil_consumption(cases, gas, lube)
+    for i, case in enumerate(cases):
+        g1, l1 = run_cycles([case], coupled=True)
+        single = oil_consumption([case], g1, l1)
+        for name in ("mdot_evaporation", "mdot_blowback_oil", "mdot_throwoff", "loc_total"):
+            np.testing.assert_allclose(getattr(single, name)[0], getattr(batch, name)[i],
+                                       rtol=1e-12, atol=0.0, err_msg=name)

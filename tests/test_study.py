@@ -369,6 +369,8 @@ def test_example_study_files_load():
     assert len(tol.parameters) == 8
     scan = load_study(ROOT / "cases" / "ea111" / "roughness_scan.toml")
     assert scan.kind == "grid" and scan.n_samples == 5 * 5 * 3 * 2
+    rp = load_study(ROOT / "cases" / "ea111" / "ring_pack_tolerance_study.toml")
+    assert rp.operating_points == [POINT] and rp.n_samples == 32 and len(rp.parameters) == 4
 
 
 def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys):

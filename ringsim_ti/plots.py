@@ -41,6 +41,20 @@ def _load(path: Path) -> dict:
     return data
 
 
+def _save(fig, path: Path, plt) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _loads_by_speed(d: dict):
+    """(load, case indices of that load in speed order) for every load in the store."""
+    for ld in np.unique(d["load"]):
+        sel = np.flatnonzero(d["load"] == ld)
+        yield ld, sel[np.argsort(d["engine_speed"][sel])]
+
+
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
@@ -73,31 +87,20 @@ def plot_store(store: Path, outdir: Path) -> list[Path]:
         ax2.legend(fontsize=8)
         ax2.grid(alpha=0.3)
         ax2.set_xlim(phi[0], phi[-1] + (phi[1] - phi[0]))
-        fig.tight_layout()
-        path = outdir / f"pressures_flows_{_safe(str(name))}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(path)
+        files.append(_save(fig, outdir / f"pressures_flows_{_safe(str(name))}.png", plt))
     if "moft" in d:
         files += _plot_lubrication(d, outdir, plt)
     if "loc_total" in d:
         files += _plot_oil_consumption(d, outdir, plt)
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    speed, load, bb = d["engine_speed"], d["load"], d["blowby"]
-    for ld in np.unique(load):
-        sel = load == ld
-        order = np.argsort(speed[sel])
-        ax.plot(speed[sel][order], bb[sel][order], "o-", label=f"{100 * ld:.0f} % load")
+    for ld, sel in _loads_by_speed(d):
+        ax.plot(d["engine_speed"][sel], d["blowby"][sel], "o-", label=f"{100 * ld:.0f} % load")
     ax.set_xlabel("engine speed [rpm]")
     ax.set_ylabel("blow-by [l/min]")
     ax.set_title("blow-by vs speed (engine total, meter conditions)")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    path = outdir / "blowby_vs_speed.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    files.append(path)
+    files.append(_save(fig, outdir / "blowby_vs_speed.png", plt))
     return files
 
 
@@ -122,15 +125,9 @@ def _plot_lubrication(d: dict, outdir: Path, plt) -> list[Path]:
         for ax in axes:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=3)
-        fig.tight_layout()
-        path = outdir / f"lubrication_{_safe(str(name))}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(path)
-    speed, load = d["engine_speed"], d["load"]
-    for ld in np.unique(load):
-        sel = np.flatnonzero(load == ld)
-        sel = sel[np.argsort(speed[sel])]
+        files.append(_save(fig, outdir / f"lubrication_{_safe(str(name))}.png", plt))
+    speed = d["engine_speed"]
+    for ld, sel in _loads_by_speed(d):
         fig, ax = plt.subplots(figsize=(8, 4.5))
         width = 0.8 / len(rings)
         x = np.arange(sel.size)
@@ -145,11 +142,7 @@ def _plot_lubrication(d: dict, outdir: Path, plt) -> list[Path]:
         ax.set_title(f"ring fmep, {100 * ld:.0f} % load (HD hydrodynamic, CT asperity)")
         ax.legend(fontsize=7, ncol=3)
         ax.grid(alpha=0.3, axis="y")
-        fig.tight_layout()
-        path = outdir / f"fmep_{100 * ld:.0f}pct.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(path)
+        files.append(_save(fig, outdir / f"fmep_{100 * ld:.0f}pct.png", plt))
     return files
 
 
@@ -166,15 +159,9 @@ def _plot_oil_consumption(d: dict, outdir: Path, plt) -> list[Path]:
             ax.grid(alpha=0.3)
         axes[0].set_title(f"{name}: oil mass flow into the chamber, one cylinder")
         axes[-1].set_xlabel("crank angle [deg] (firing TDC at 360)")
-        fig.tight_layout()
-        path = outdir / f"oil_consumption_{_safe(str(name))}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(path)
-    speed, load = d["engine_speed"], d["load"]
-    for ld in np.unique(load):
-        sel = np.flatnonzero(load == ld)
-        sel = sel[np.argsort(speed[sel])]
+        files.append(_save(fig, outdir / f"oil_consumption_{_safe(str(name))}.png", plt))
+    speed = d["engine_speed"]
+    for ld, sel in _loads_by_speed(d):
         fig, ax = plt.subplots(figsize=(7, 4.5))
         x = np.arange(sel.size)
         bottom = np.zeros(sel.size)
@@ -187,9 +174,5 @@ def _plot_oil_consumption(d: dict, outdir: Path, plt) -> list[Path]:
         ax.set_title(f"oil consumption by source, engine, {100 * ld:.0f} % load")
         ax.legend()
         ax.grid(alpha=0.3, axis="y")
-        fig.tight_layout()
-        path = outdir / f"loc_{100 * ld:.0f}pct.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(path)
+        files.append(_save(fig, outdir / f"loc_{100 * ld:.0f}pct.png", plt))
     return files

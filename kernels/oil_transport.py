@@ -23,7 +23,10 @@ Assumptions
       same ring on its return, meets it there).
     * Oil supply [ch. 6.5]: at every TDC the liner below the oil control ring
       is refilled to the case's supply film, so the oil ring meets a constant
-      supply on the down-stroke.
+      supply on the down-stroke (:func:`refill_below`). The rail edge of a
+      three-piece oil ring that faces the oil-filled space between the rails
+      meets the same supply film (:func:`refill` on the swept nodes, called
+      by :mod:`ring_pack`).
     * The oil control ring's scraped oil drains back to the sump through the
       ring's drain holes: its pools are emptied each crank step.
 """
@@ -79,14 +82,21 @@ def deposit(c: ti.i32, z_a: ti.f64, z_b: ti.f64, volume: ti.f64, h_cap: ti.f64, 
 
 
 @ti.func
-def refill_below(c: ti.i32, z_from: ti.f64, h_supply: ti.f64, z0: ti.f64, dz: ti.f64,
-                 liner_film: ti.template()) -> ti.f64:
-    """Raise the film below z_from to at least h_supply [m]; returns the volume added [m^2]."""
-    n = liner_film.shape[1]
-    r = node_range(z0, dz, n, z_from, z0 + n * dz)
+def refill(c: ti.i32, z_a: ti.f64, z_b: ti.f64, h_supply: ti.f64, z0: ti.f64, dz: ti.f64,
+           liner_film: ti.template()) -> ti.f64:
+    """Raise the film of the nodes in (z_a, z_b] to at least h_supply [m]; returns the
+    volume added [m^2]."""
+    r = node_range(z0, dz, liner_film.shape[1], z_a, z_b)
     added = 0.0
     for j in range(r[0], r[1]):
         if liner_film[c, j] < h_supply:
             added = added + (h_supply - liner_film[c, j]) * dz
             liner_film[c, j] = h_supply
     return added
+
+
+@ti.func
+def refill_below(c: ti.i32, z_from: ti.f64, h_supply: ti.f64, z0: ti.f64, dz: ti.f64,
+                 liner_film: ti.template()) -> ti.f64:
+    """Raise the film below z_from to at least h_supply [m]; returns the volume added [m^2]."""
+    return refill(c, z_from, z0 + liner_film.shape[1] * dz, h_supply, z0, dz, liner_film)

@@ -20,6 +20,22 @@ What it models
     Faces are visited in the order they pass a liner point (down-stroke:
     lowest first), so each meets the film the face before it left.
 
+Oil supply
+    * below the oil ring: at every TDC the liner below the lowest face is
+      refilled to the case's supply film (``liner.oil_supply``, ch. 6.5), so
+      the bottom rail meets it on the down-stroke;
+    * between the rails of a three-piece oil ring: the expander-spacer holds
+      the oil the rails scrape until it drains through the piston's drain
+      holes, so the rail edge facing the inter-rail space runs in oil (the
+      top rail's bottom edge on the down-stroke, the bottom rail's top edge
+      on the up-stroke). The nodes that edge sweeps are raised to the supply
+      film before it picks them up, and what its film takes beyond that
+      comes from the reservoir too (not a pool deficit). Without it each of
+      these passages would meet the sub-micron film the other rail just left
+      (a rail running in boundary lubrication all cycle).
+    Both count in lube_totals[c, LT_OIL_SUPPLIED]; the oil ring's pools drain
+    (LT_OIL_DRAINED), so the reservoir's content is not tracked as a volume.
+
 Conventions
     z [m] downwards from the top ring's centre at TDC; a face's local x axis
     points the same way (x = -b/2 is its top edge); the liner moves relative
@@ -45,7 +61,8 @@ FG_DOWN = 5          # pressure below: same coding
 FG_BEHIND = 6        # pressure behind the ring: same coding
 FG_DRAIN = 7         # 1: oil control ring (its pools drain to the sump)
 FG_CIRCUMFERENCE = 8  # pi D [m]: per unit circumference -> per ring
-N_FACE_GEOM = 9
+FG_RAIL = 9          # rail of a three-piece oil ring: -1 top, +1 bottom; 0 single face
+N_FACE_GEOM = 10
 
 # columns of face_state[c, f, :]
 FS_H = 0             # minimum gap of the last step [m]
@@ -93,7 +110,7 @@ N_TRACE = 13
 LT_CHANGE = 0        # max over faces of the relative change of the geometric-mean h (eq. 106)
 LT_FAIL_STEP = 1     # crank step of a failed equilibrium
 LT_FAIL_FACE = 2     # face of a failed equilibrium
-LT_OIL_SUPPLIED = 3  # oil added by the TDC refill [m^2]
+LT_OIL_SUPPLIED = 3  # oil added by the supplies (TDC refill, inter-rail reservoir) [m^2]
 LT_OIL_DRAINED = 4   # oil drained by the oil ring [m^2]
 LT_OIL_SQUEEZE = 5   # sum of (q_out - q_in) dt: oil released by the films' squeeze [m^2]
 LT_OIL_DEFICIT = 6   # oil a film took beyond what its inlet had (pools cannot go negative) [m^2]
@@ -180,11 +197,23 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         z_le = zc - sgn * 0.5 * b
         z_le_prev = zc_prev - sgn * 0.5 * b
         swept = ti.abs(z_le - z_le_prev)
+        # a rail whose leading edge faces the space between the rails (top rail
+        # on the down-stroke, bottom rail on the up-stroke) meets the liner
+        # wetted by the oil the expander-spacer holds: the swept nodes are
+        # raised to the supply film first
+        reservoir = face_geom[c, f, FG_RAIL] * sgn > 0.5
+        added = 0.0
+        if reservoir:
+            added = ot.refill(c, ti.min(z_le, z_le_prev), ti.max(z_le, z_le_prev),
+                              lube[c, LS_OIL_SUPPLY], z0, dz, liner_film)
+            lube_totals[c, LT_OIL_SUPPLIED] = lube_totals[c, LT_OIL_SUPPLIED] + added
         picked = ot.pick_up(c, ti.min(z_le, z_le_prev), ti.max(z_le, z_le_prev), z0, dz,
                             liner_film)
         h_oil = ot.film_at(c, z_le, z0, dz, liner_film)
         if swept > 0.25 * dz:
-            h_oil = picked / swept
+            h_oil = (picked - added) / swept
+        if reservoir:
+            h_oil = ti.max(h_oil, lube[c, LS_OIL_SUPPLY])
         pool_col = FS_POOL_TOP
         trail_col = FS_POOL_BOTTOM
         if sgn < 0.0:
@@ -227,7 +256,11 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         q_out = fout[r, rs.O_QOUT]
         pool = face_state[c, f, pool_col] + picked - q_in * dt
         if pool < 0.0:
-            lube_totals[c, LT_OIL_DEFICIT] = lube_totals[c, LT_OIL_DEFICIT] - pool
+            if reservoir:
+                # what the swept film lacked the reservoir behind the edge gives
+                lube_totals[c, LT_OIL_SUPPLIED] = lube_totals[c, LT_OIL_SUPPLIED] - pool
+            else:
+                lube_totals[c, LT_OIL_DEFICIT] = lube_totals[c, LT_OIL_DEFICIT] - pool
             pool = 0.0
         face_state[c, f, pool_col] = pool
         lube_totals[c, LT_OIL_SQUEEZE] = lube_totals[c, LT_OIL_SQUEEZE] + (q_out - q_in) * dt

@@ -142,7 +142,9 @@ class Liner:
     temperature: list[float] = q("K", "liner surface temperature at those positions",
                                  lo=250.0, hi=700.0)
     oil_supply: float = q("m", "oil film below the oil control ring, restored at every TDC "
-                          "(the splash supply of thesis ch. 6.5)", 10.0e-6, lo=0.0, hi=1e-3)
+                          "(the splash supply of thesis ch. 6.5); also the film a three-piece "
+                          "ring's rail meets at its edge facing the oil-filled space between "
+                          "the rails", 10.0e-6, lo=0.0, hi=1e-3)
     material: Material = sub(Material, "liner material", library="materials")
     surface: Surface = sub(Surface, "liner surface", library="surfaces")
 

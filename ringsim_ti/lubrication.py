@@ -4,7 +4,9 @@ Derived quantities, and why:
 
 - faces: one per ring; a three-piece oil control ring (``blade_height`` > 0)
   is two rails of that height at the ring's top and bottom, each with the
-  ring's crown height and half of its load;
+  ring's crown height and half of its load; the rail flag (-1 top, +1
+  bottom) tells the cycle which rail edge faces the oil-filled expander-spacer
+  between the rails (:mod:`ring_pack`, inter-rail reservoir);
 - face axial positions from the land heights (ring k's centre lies
   h_(k-1)/2 + land_height[k] + h_k/2 below ring k-1's centre);
 - pretension load per unit circumference F_t / r with r = D/2 (eq. 24 times
@@ -122,6 +124,7 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
         face_geom[:, f, rp.FG_BEHIND] = code("behind", k)
         face_geom[:, f, rp.FG_DRAIN] = 1.0 if ring(c0).kind == "oil_control" else 0.0
         face_geom[:, f, rp.FG_CIRCUMFERENCE] = math.pi * bore
+        face_geom[:, f, rp.FG_RAIL] = rail
         s_ring = col(lambda c: ring(c).surface.sigma)
         par[:, f, rs.P_B] = b
         par[:, f, rs.P_CROWN] = col(lambda c: ring(c).crown_height)

@@ -101,3 +101,49 @@ def test_lower_viscosity_lowers_hd_and_raises_asperity_friction(ea111):
     thick, thin = lube.fmep_hd.sum(axis=1), lube.fmep_ct.sum(axis=1)
     assert thick[1] < thick[0]
     assert thin[1] > thin[0]
+
+
+def test_rail_edges_facing_the_expander_meet_the_supply_film(ea111):
+    """Three-piece oil ring: the oil held between the rails (expander-spacer) wets the rail
+    edge facing it, the top rail's on the down-stroke and the bottom rail's on the
+    up-stroke; the top rail's up-stroke meets only the film the scraper left."""
+    from ringsim_ti.friction import piston_velocity
+
+    base = ea111["2500rpm_100%"]
+    # a supply film thinner than a rail's leading-edge gap (h_min + crown ~ 1.1-1.4 um):
+    # the wetted inlet then sits where the gap equals the film met, which shows that film
+    supply = 1.0e-6
+    case = dataclasses.replace(base, liner=dataclasses.replace(base.liner, oil_supply=supply))
+    cases = one_cycle([case])
+    _, lube = run_cycles(cases)
+    tr = lube.face_trace[0]
+    ocr = case.rings["OCR"]
+    half, crown = ocr.blade_height / 2, ocr.crown_height
+    v = piston_velocity(cases, np.arange(tr.shape[-1]) * 720.0 / tr.shape[-1])[0]
+    top, bottom = lube.face_names.index("OCR_top_rail"), lube.face_names.index("OCR_bottom_rail")
+
+    def inlet_gap(f):   # rails: centred parabola y = C (x / (b/2))^2
+        return tr[f, rp.TR_HMIN] + crown * (tr[f, rp.TR_XIN] / half) ** 2
+
+    down, up = v > 1.0, v < -1.0
+    # in the first 2 mm of the first down-stroke the top rail still meets the liner's
+    # initial fill (= supply, at the node resolution up to ~15 % more per step)
+    settled = np.arange(v.size) * 720.0 / v.size > 40.0
+    for f, stroke in ((top, down), (bottom, up)):
+        gap_le = tr[f, rp.TR_HMIN] + crown
+        starved = stroke & (gap_le > supply) & (tr[f, rp.TR_HMIN] < supply)
+        assert (starved & settled).sum() > 100
+        assert (inlet_gap(f)[starved] >= supply * (1 - 1e-9)).all()
+        np.testing.assert_allclose(inlet_gap(f)[starved & settled], supply, rtol=1e-9)
+        flooded = stroke & (gap_le <= supply)
+        np.testing.assert_allclose(np.abs(tr[f, rp.TR_XIN][flooded]), half, rtol=1e-12)
+    # the top rail's up-stroke edge faces the third land, not the reservoir
+    assert np.median(inlet_gap(top)[up]) < 0.8 * supply
+    # the reservoir's oil is counted: the liner and pool volume still closes
+    dz = lube.liner_z[1] - lube.liner_z[0]
+    initial = supply * lube.liner_z.size * dz
+    final = lube.liner_film[0].sum() * dz + lube.pools[0].sum()
+    tot = lube.oil_totals[0]
+    expected = (tot[rp.LT_OIL_SUPPLIED] - tot[rp.LT_OIL_DRAINED] + tot[rp.LT_OIL_SQUEEZE]
+                + tot[rp.LT_OIL_DEFICIT])
+    assert abs(final - initial - expected) <= 1e-9 * (tot[rp.LT_OIL_SUPPLIED] + initial)

@@ -55,6 +55,14 @@ def _loads_by_speed(d: dict):
         yield ld, sel[np.argsort(d["engine_speed"][sel])]
 
 
+def _tick_labels(d: dict, sel: np.ndarray) -> list[str]:
+    """Speeds as bar labels; the case names where one speed occurs more than once."""
+    speeds = d["engine_speed"][sel]
+    if np.unique(speeds).size == speeds.size:
+        return [f"{v:.0f}" for v in speeds]
+    return [str(d["case_name"][i]) for i in sel]
+
+
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
@@ -126,7 +134,6 @@ def _plot_lubrication(d: dict, outdir: Path, plt) -> list[Path]:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=3)
         files.append(_save(fig, outdir / f"lubrication_{_safe(str(name))}.png", plt))
-    speed = d["engine_speed"]
     for ld, sel in _loads_by_speed(d):
         fig, ax = plt.subplots(figsize=(8, 4.5))
         width = 0.8 / len(rings)
@@ -136,7 +143,8 @@ def _plot_lubrication(d: dict, outdir: Path, plt) -> list[Path]:
             ct = d["fmep_ct"][sel, j] / 1e3
             ax.bar(x + j * width, hd, width, label=f"{r} HD")
             ax.bar(x + j * width, ct, width, bottom=hd, label=f"{r} CT", alpha=0.6)
-        ax.set_xticks(x + 0.4 - width / 2, [f"{speed[i]:.0f}" for i in sel])
+        ax.set_xticks(x + 0.4 - width / 2, _tick_labels(d, sel), rotation=90 if sel.size > 8
+                      else 0, fontsize=7 if sel.size > 8 else None)
         ax.set_xlabel("engine speed [rpm]")
         ax.set_ylabel("fmep [kPa]")
         ax.set_title(f"ring fmep, {100 * ld:.0f} % load (HD hydrodynamic, CT asperity)")
@@ -160,7 +168,6 @@ def _plot_oil_consumption(d: dict, outdir: Path, plt) -> list[Path]:
         axes[0].set_title(f"{name}: oil mass flow into the chamber, one cylinder")
         axes[-1].set_xlabel("crank angle [deg] (firing TDC at 360)")
         files.append(_save(fig, outdir / f"oil_consumption_{_safe(str(name))}.png", plt))
-    speed = d["engine_speed"]
     for ld, sel in _loads_by_speed(d):
         fig, ax = plt.subplots(figsize=(7, 4.5))
         x = np.arange(sel.size)
@@ -168,7 +175,8 @@ def _plot_oil_consumption(d: dict, outdir: Path, plt) -> list[Path]:
         for label, _, loc in SOURCES:
             ax.bar(x, d[loc][sel], 0.6, bottom=bottom, label=label)
             bottom = bottom + d[loc][sel]
-        ax.set_xticks(x, [f"{speed[i]:.0f}" for i in sel])
+        ax.set_xticks(x, _tick_labels(d, sel), rotation=90 if sel.size > 8 else 0,
+                      fontsize=7 if sel.size > 8 else None)
         ax.set_xlabel("engine speed [rpm]")
         ax.set_ylabel("oil consumption [g/h]")
         ax.set_title(f"oil consumption by source, engine, {100 * ld:.0f} % load")

@@ -8,11 +8,16 @@ statistics, and the oil consumption by source in g/h with its share of the
 measured fuel flow (Table C.1) next to the pack fmep (Tables 23, 36-38). Default variants: the oils of ch. 7.1; the surface study of ch.
 7.2 is ``--variants nitrided CrN DLC``.
 
-    python scripts/oil_study.py [--variants 5W40 0W30 0W20]
+    python scripts/oil_study.py [--variants 5W40 0W30 0W20] [--store OUT.h5]
+
+``--store`` also writes the result store of all variants (one case per variant
+and speed, named ``<variant>/<point>``), so ``ringsim plot OUT.h5 -o DIR`` draws
+the films, friction and the LOC bar chart without running them again.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -33,11 +38,25 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variants", nargs="+", default=list(OILS),
                     help="case-file suffixes (default: the three oils)")
-    variants = ap.parse_args().variants
+    ap.add_argument("--store", type=Path, default=None, help="also write the result store")
+    args = ap.parse_args()
+    variants = args.variants
     cases = []
     for oil in variants:
-        cases += resolve_cases(ROOT / "cases" / "ea111" / f"full_load_ring_pack_{oil}.toml")
+        cases += [dataclasses.replace(c, operating=dataclasses.replace(
+            c.operating, name=f"{oil}/{c.name}")) for c in
+            resolve_cases(ROOT / "cases" / "ea111" / f"full_load_ring_pack_{oil}.toml")]
     res = run_model(cases)
+    if args.store is not None:
+        from ringsim_ti.results import resolved_toml
+        from ringsim_ti.store import write_store
+
+        coords, variables = res.store_contents()
+        write_store(args.store, coords, variables,
+                    {"title": "ringsim-ti results: EA111 full-load variants",
+                     "resolved_cases_toml": resolved_toml(cases),
+                     "conventions": "SI units; crank angle 0 = gas-exchange TDC, firing TDC "
+                                    "at 360 deg"})
     lu, gas = res.lube, res.gas
     rings = lu.ring_names
     print("ring fmep at full load [kPa]: HD / CT / total per ring, pack total, share of the "

@@ -661,28 +661,3 @@ def evaporation_liner_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
                         scalars[c, CS_ANTOINE_C], scalars[c, CS_EFFECTIVE_DENSITY],
                         interface, diffusion)
         out[c, j] = ti.math.pi * scalars[c, CS_BORE] * total
-
-
-@ti.kernel
-def throw_off_cycle_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3), n_layers: ti.i32,
-                          out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
-    """Throw-off [kg/s] over one cycle of every case c, steps in crank order.
-
-    steps[c, j, TI_V_ACC] is the volume accumulated at the top ring's leading
-    edge at step j as the ring pack left it (eq. 104). The oil thrown off
-    earlier in the same upstroke is no longer there: each step sees
-    V_acc - (thrown so far this upstroke), so the cap of eq. 103 holds for the
-    upstroke as a whole, not only per step. The count restarts when the
-    piston moves down (v_piston >= 0)."""
-    for c in range(steps.shape[0]):
-        thrown = 0.0
-        for j in range(steps.shape[1]):
-            if steps[c, j, TI_V_PISTON] >= 0.0:
-                thrown = 0.0
-            available = ti.max(steps[c, j, TI_V_ACC] - thrown, 0.0)
-            m = throw_off_mass_flow(
-                available, steps[c, j, TI_H_POOL], steps[c, j, TI_ACCEL],
-                steps[c, j, TI_V_PISTON], steps[c, j, TI_ETA_OIL], steps[c, j, TI_RHO_OIL],
-                steps[c, j, TI_BORE], steps[c, j, TI_DT], n_layers)
-            thrown = thrown + m * steps[c, j, TI_DT] / steps[c, j, TI_RHO_OIL]
-            out[c, j] = m

@@ -13,7 +13,10 @@ What it models
        (h - h_previous)/dt (quasi-static, eq. 20-22); viscosity from the liner
        temperature under the face (Vogel, eq. 133, tabulated on the liner
        nodes); the film met ahead of the face and the film left behind from
-       :mod:`oil_transport`;
+       :mod:`oil_transport`; on a decelerating upstroke the top ring's
+       leading-edge pool is partly thrown off into the chamber
+       (:func:`consumption.throw_off_mass_flow`, eq. 100-103) and leaves the
+       pool (trace TR_THROW, total LT_OIL_THROWN);
     2. the labyrinth gas flow over the step (:mod:`gasflow`), the rings
        seating with the liner friction of step 1 in their axial force.
 
@@ -45,6 +48,7 @@ Conventions
 """
 import taichi as ti
 
+from . import consumption as cs
 from . import equilibrium as eq
 from . import gasflow as gf
 from . import oil_transport as ot
@@ -88,7 +92,9 @@ LS_RE_TOL = 9        # Reynolds residual tolerance [-]
 LS_RE_MAXSW = 10     # Reynolds sweep limit
 LS_OMEGA = 11        # SOR relaxation [-]
 LS_CHECK = 12        # sweeps between residual checks
-N_LUBE = 13
+LS_RHO_OIL = 13      # oil density [kg/m^3] (throw-off)
+LS_THROW_LAYERS = 14  # layers of the throw-off balance (eq. 100-102)
+N_LUBE = 15
 
 # columns of face_trace[c, f, :, step]
 TR_HMIN = 0          # minimum oil film thickness [m]
@@ -106,7 +112,8 @@ TR_SWEEPS = 11       # Reynolds sweeps
 TR_WTENSION = 12     # pretension load [N/m]
 TR_POOL_LEAD = 13    # oil pool at the leading edge after the step, before an oil ring drains it [m^2]
 TR_FREE_FILM = 14    # top face only: mean film on the liner it uncovered above it since TDC [m]
-N_TRACE = 15
+TR_THROW = 15        # top face only: oil thrown off its leading edge into the chamber [kg/s]
+N_TRACE = 16
 
 # columns of lube_totals[c, :]
 LT_CHANGE = 0        # max over faces of the relative change of the geometric-mean h (eq. 106)
@@ -116,7 +123,8 @@ LT_OIL_SUPPLIED = 3  # oil added by the supplies (TDC refill, inter-rail reservo
 LT_OIL_DRAINED = 4   # oil drained by the oil ring [m^2]
 LT_OIL_SQUEEZE = 5   # sum of (q_out - q_in) dt: oil released by the films' squeeze [m^2]
 LT_OIL_DEFICIT = 6   # oil a film took beyond what its inlet had (pools cannot go negative) [m^2]
-N_LUBE_TOTALS = 7
+LT_OIL_THROWN = 7    # oil thrown off the top face's leading edge into the chamber [m^2]
+N_LUBE_TOTALS = 8
 
 STATUS_NEWTON = 3
 U_REVERSAL = 1.0e-3  # m/s: sliding speeds below this take the coming direction
@@ -264,6 +272,22 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
             else:
                 lube_totals[c, LT_OIL_DEFICIT] = lube_totals[c, LT_OIL_DEFICIT] - pool
             pool = 0.0
+        throw = 0.0
+        if f == 0:
+            # throw-off of the top ring's leading-edge pool into the chamber on a
+            # decelerating upstroke (eq. 100-103); the oil leaves the pool, so a
+            # pool is not thrown again next cycle. Radial pool height: the gap at
+            # the leading edge, or a 45-degree fillet of the pool's cross-section
+            h_edge = h + rs.face_profile(r, -sgn * 0.5 * b, par, prof)
+            circ = face_geom[c, f, FG_CIRCUMFERENCE]
+            rho = lube[c, LS_RHO_OIL]
+            throw = cs.throw_off_mass_flow(
+                pool * circ, ti.max(h_edge, ti.sqrt(2.0 * pool)), motion[2], v, par[r, rs.P_ETA],
+                rho, circ / ti.math.pi, dt, ti.cast(lube[c, LS_THROW_LAYERS], ti.i32))
+            thrown = ti.min(throw * dt / (rho * circ), pool)
+            pool = pool - thrown
+            lube_totals[c, LT_OIL_THROWN] = lube_totals[c, LT_OIL_THROWN] + thrown
+        face_trace[c, f, TR_THROW, step] = throw
         face_state[c, f, pool_col] = pool
         lube_totals[c, LT_OIL_SQUEEZE] = lube_totals[c, LT_OIL_SQUEEZE] + (q_out - q_in) * dt
         # trailing edge: the outflow covers the nodes the trailing edge uncovered
@@ -314,7 +338,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         face_trace[c, f, TR_FCT, step] = fres[r, eq.R_FCT]
         face_trace[c, f, TR_XIN, step] = fout[r, rs.O_XIN]
         face_trace[c, f, TR_XOUT, step] = fout[r, rs.O_XOUT]
-        face_trace[c, f, TR_FILM, step] = ti.min(fout[r, rs.O_FILM], h_cap)
+        face_trace[c, f, TR_FILM, step] = ti.max(ti.min(fout[r, rs.O_FILM], h_cap), 0.0)
         face_trace[c, f, TR_ITER, step] = fres[r, eq.R_ITER]
         face_trace[c, f, TR_SWEEPS, step] = fres[r, eq.R_SWEEPS]
     return ok

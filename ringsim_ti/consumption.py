@@ -16,18 +16,17 @@ mass flows into the combustion chamber from three sources:
   minus that film on liner and piston; gas and oil properties at the second
   land's temperature and pressure;
 * throw-off (eq. 100-104) of the oil the top ring accumulates at its leading
-  edge on the up-stroke (``TR_POOL_LEAD``, times pi D), the pool's radial
-  height taken as the larger of the gap at the ring's top edge (minimum film
-  plus crown height) and the height of a 45-degree fillet of the pool's
-  cross-section.
+  edge on the up-stroke: computed inside the ring-pack step
+  (:func:`ringsim_ti.kernels.ring_pack.lube_step`, trace ``TR_THROW``), which
+  takes the thrown oil off the pool, so the cap of eq. 103 holds over the
+  whole cycle and a pool is not thrown again in the next one.
 
-Coupling is one-way: the oil lost (micrograms per cycle) is not taken off the
-films of the next cycle, as in the thesis. LOC is the cycle-mean mass flow of
+Evaporation and blow-back are one-way: the oil they take (nanometres of film
+per cycle) is not taken off the films of the next cycle, as in the thesis. LOC is the cycle-mean mass flow of
 one cylinder times the number of cylinders, in g/h.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,14 +77,13 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     crank = gas.crank_angle
     n = crank.size
     motion = piston_motion(cases, crank)                       # (B, n, 3)
-    s, v, a = motion[:, :, 0], motion[:, :, 1], motion[:, :, 2]
+    s, v = motion[:, :, 0], motion[:, :, 1]
     bore = col(lambda c: c.engine.bore)
     speed = col(lambda c: c.operating.speed)
     cylinders = col(lambda c: c.engine.cylinders)
     top = cases[0].ring_names[0]
     h_top = col(lambda c: c.rings[top].height)
     rho_oil = col(lambda c: c.oil.density)
-    dt = (crank[1] - crank[0]) * math.pi / 180.0 / (speed * 2 * math.pi / 60)   # (B,)
     interface = INTERFACE[_shared_setting(cases, lambda c: c.consumption.vapour_interface,
                                           "consumption.vapour_interface")]
     diffusion = DIFFUSION[_shared_setting(cases, lambda c: c.consumption.diffusion,
@@ -139,26 +137,9 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     m_blow = np.zeros((B, n))
     cs.blowback_batch(bb, m_blow)
 
-    # throw-off from the top ring's leading edge on the up-stroke
-    pool = ft[:, 0, rp.TR_POOL_LEAD]                                    # m^2
-    crown = col(lambda c: c.rings[top].crown_height)
-    t_ring = np.array([np.interp(s[i], c.liner.temperature_position, c.liner.temperature)
-                       for i, c in enumerate(cases)])
-    th = np.zeros((B, n, cs.N_THROWOFF_INPUTS))
-    th[:, :, cs.TI_V_ACC] = np.where(v < 0, pool, 0.0) * math.pi * bore[:, None]
-    th[:, :, cs.TI_H_POOL] = np.maximum(ft[:, 0, rp.TR_HMIN] + crown[:, None], np.sqrt(2 * pool))
-    th[:, :, cs.TI_ACCEL] = a
-    th[:, :, cs.TI_V_PISTON] = v
-    th[:, :, cs.TI_ETA_OIL] = vogel_viscosity(
-        t_ring, col(lambda c: c.oil.vogel_a)[:, None], col(lambda c: c.oil.vogel_b)[:, None],
-        col(lambda c: c.oil.vogel_c)[:, None])
-    th[:, :, cs.TI_RHO_OIL] = rho_oil[:, None]
-    th[:, :, cs.TI_BORE] = bore[:, None]
-    th[:, :, cs.TI_DT] = dt[:, None]
-    layers = int(_shared_setting(cases, lambda c: c.consumption.throw_off_layers,
-                                 "consumption.throw_off_layers"))
-    m_throw = np.zeros((B, n))
-    cs.throw_off_cycle_batch(th, layers, m_throw)
+    # throw-off from the top ring's leading edge, computed in the ring-pack step (the
+    # thrown oil leaves the pool there)
+    m_throw = ft[:, 0, rp.TR_THROW].copy()
 
     def loc(m):
         return m.mean(axis=1) * cylinders * KG_PER_S_TO_G_PER_H

@@ -179,6 +179,8 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     lube[:, rp.LS_OMEGA] = np.where(omega > 0, omega,
                                     2.0 / (1.0 + 2.0 * math.sin(math.pi / (n_nodes - 1))))
     lube[:, rp.LS_CHECK] = 10
+    lube[:, rp.LS_RHO_OIL] = col(lambda c: c.oil.density)
+    lube[:, rp.LS_THROW_LAYERS] = col(lambda c: c.consumption.throw_off_layers)
     face_state = np.zeros((B, F, rp.N_FACE_STATE))
     face_state[:, :, rp.FS_H] = 2.0e-6            # start of the first cycle's Newton
     face_state[:, :, rp.FS_Z_PREV] = face_geom[:, :, rp.FG_Z]   # piston at TDC

@@ -49,6 +49,25 @@ def test_loc_is_the_cycle_mean_of_the_sources_for_the_engine(pack):
     assert np.all(oc.mdot_evaporation[free == 0.0] == 0.0)
 
 
+def test_throw_off_leaves_the_pool_only_on_the_upstroke(pack):
+    """The ring pack throws the top ring's leading-edge pool off inside its step: the
+    thrown mass is what left the pool (LT_OIL_THROWN, which closes the oil balance of
+    tests/kernels/test_ring_pack.py), and only a decelerating upstroke throws."""
+    cases, gas, lube = pack
+    from ringsim_ti.friction import piston_motion
+
+    motion = piston_motion(cases, gas.crank_angle)
+    throw = lube.face_trace[:, 0, rp.TR_THROW]
+    assert np.all(throw >= 0.0)
+    assert np.all(throw[(motion[:, :, 1] >= 0) | (motion[:, :, 2] <= 0)] == 0.0)
+    speed = np.array([c.operating.speed for c in cases])
+    dt = np.pi / 180.0 / (speed * np.pi / 30.0)
+    rho = np.array([c.oil.density for c in cases])
+    circ = np.pi * np.array([c.engine.bore for c in cases])
+    np.testing.assert_allclose(throw.sum(axis=1) * dt / (rho * circ),
+                               lube.oil_totals[:, rp.LT_OIL_THROWN], rtol=1e-9, atol=1e-30)
+
+
 def test_no_oil_no_reverse_flow_no_vapour_pressure_give_zero(pack):
     cases, gas, lube = pack
     dry = lube.face_trace.copy()

@@ -493,24 +493,3 @@ def test_liner_evaporation_batch_equals_single():
         single = liner_evaporation(steps[k:k + 1], t_liner[k:k + 1], z0, dz, -0.6e-3,
                                    rows[k:k + 1])
         np.testing.assert_allclose(batch[k], single[0], rtol=1e-12, atol=0.0)
-
-
-# --- throw-off over a cycle: the cap holds for the upstroke -------------------------
-def test_throw_off_cycle_never_exceeds_the_upstroke_accumulation():
-    n = 120
-    dt = 1e-4
-    v = np.where(np.arange(n) < 60, -0.17, 0.17)           # end of an upstroke, then down
-    v_acc = np.linspace(1e-12, 2e-12, n)                   # the pool the ring pack left
-    steps = np.array([[to_step(v_acc=v_acc[j], h_pool=50e-6, accel=3e4, v=v[j], dt=dt)
-                       for j in range(n)]])
-    out = np.zeros((1, n))
-    cs.throw_off_cycle_batch(steps, 20, out)
-    thrown = out[0] * dt / 850.0
-    up = v < 0
-    assert thrown[up].sum() <= v_acc[up].max() * (1 + 1e-12)
-    assert thrown[up].sum() > 0.0
-    assert np.all(thrown[~up] == 0.0)                      # the downstroke throws nothing
-    # per step it never takes more than throw_off_batch (per-step cap) would
-    single = throw_off(steps)[0] * dt / 850.0
-    assert np.all(thrown <= single * (1 + 1e-12))
-    assert single[up].sum() > v_acc[up].max()              # a per-step cap alone would not hold

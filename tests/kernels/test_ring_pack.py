@@ -57,7 +57,8 @@ def test_oil_bookkeeping_is_exact(two_points, ea111):
     final = lube.liner_film.sum(axis=1) * dz + lube.pools.sum(axis=(1, 2))
     tot = lube.oil_totals
     expected = (tot[:, rp.LT_OIL_SUPPLIED] - tot[:, rp.LT_OIL_DRAINED]
-                + tot[:, rp.LT_OIL_SQUEEZE] + tot[:, rp.LT_OIL_DEFICIT])
+                + tot[:, rp.LT_OIL_SQUEEZE] + tot[:, rp.LT_OIL_DEFICIT]
+                - tot[:, rp.LT_OIL_THROWN])
     throughput = tot[:, rp.LT_OIL_SUPPLIED] + initial
     np.testing.assert_allclose(final - initial, expected, rtol=0, atol=1e-9 * throughput.max())
     assert (tot[:, rp.LT_OIL_SUPPLIED] > 0).all() and (tot[:, rp.LT_OIL_DRAINED] > 0).all()
@@ -145,5 +146,5 @@ def test_rail_edges_facing_the_expander_meet_the_supply_film(ea111):
     final = lube.liner_film[0].sum() * dz + lube.pools[0].sum()
     tot = lube.oil_totals[0]
     expected = (tot[rp.LT_OIL_SUPPLIED] - tot[rp.LT_OIL_DRAINED] + tot[rp.LT_OIL_SQUEEZE]
-                + tot[rp.LT_OIL_DEFICIT])
+                + tot[rp.LT_OIL_DEFICIT] - tot[rp.LT_OIL_THROWN])
     assert abs(final - initial - expected) <= 1e-9 * (tot[rp.LT_OIL_SUPPLIED] + initial)

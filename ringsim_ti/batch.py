@@ -32,6 +32,16 @@ def case_column(cases: list[Case], getter) -> np.ndarray:
     return np.array([getter(c) for c in cases], dtype=np.float64)
 
 
+def shared_value(cases: list[Case], getter, name: str, why: str = ""):
+    """The one value getter(case) that every case of the batch must share (a setting the
+    kernels compile in or the batch shares), else the InputError naming ``name``."""
+    values = {getter(c) for c in cases}
+    if len(values) != 1:
+        raise InputError(cases[0].source, name, sorted(values),
+                         "must be equal for all cases of one batch" + (f" ({why})" if why else ""))
+    return values.pop()
+
+
 @dataclass
 class GasBatch:
     """Kernel inputs of the labyrinth model for B cases."""

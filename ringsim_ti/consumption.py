@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .batch import case_column
+from .batch import case_column, shared_value
 from .case import Case
 from .friction import LubeResult, piston_motion
 from .kernels import consumption as cs
@@ -58,16 +58,6 @@ class ConsumptionResult:
     land_oil_film: np.ndarray      # (B,) m, second-land film used for the blow-back
 
 
-def _shared_setting(cases: list[Case], getter, name: str):
-    values = {getter(c) for c in cases}
-    if len(values) != 1:
-        from .errors import InputError
-
-        raise InputError(cases[0].source, name, sorted(values),
-                         "must be equal for all cases of one batch")
-    return values.pop()
-
-
 def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> ConsumptionResult:
     """Oil mass flows and LOC of every case from its converged ring-pack cycle."""
     def col(f):
@@ -84,9 +74,9 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     top = cases[0].ring_names[0]
     h_top = col(lambda c: c.rings[top].height)
     rho_oil = col(lambda c: c.oil.density)
-    interface = INTERFACE[_shared_setting(cases, lambda c: c.consumption.vapour_interface,
+    interface = INTERFACE[shared_value(cases, lambda c: c.consumption.vapour_interface,
                                           "consumption.vapour_interface")]
-    diffusion = DIFFUSION[_shared_setting(cases, lambda c: c.consumption.diffusion,
+    diffusion = DIFFUSION[shared_value(cases, lambda c: c.consumption.diffusion,
                                           "consumption.diffusion")]
     oil = np.zeros((B, cs.N_CASE_COLUMNS))
     oil[:, cs.CS_SPEED_RPM] = speed

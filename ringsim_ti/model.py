@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .batch import shared_value
 from .case import Case
 from .consumption import ConsumptionResult, oil_consumption
 from .friction import LubeResult
@@ -76,13 +77,7 @@ def run_model(cases: list[Case], progress=None, arch: str = "cpu", batch=None) -
 
     numerics.physics (shared by the batch) selects the coupled ring pack or the
     gas flow alone."""
-    physics = {c.numerics.physics for c in cases}
-    if len(physics) != 1:
-        from .errors import InputError
-
-        raise InputError(cases[0].source, "numerics.physics", sorted(physics),
-                         "must be equal for all cases of one batch")
-    coupled = physics.pop() == "ring_pack"
+    coupled = shared_value(cases, lambda c: c.numerics.physics, "numerics.physics") == "ring_pack"
     gas, lube = run_cycles(cases, batch=batch, progress=progress, arch=arch, coupled=coupled)
     oil = oil_consumption(cases, gas, lube) if coupled else None
     return ModelResult(cases, gas, lube, oil)

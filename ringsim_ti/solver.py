@@ -13,10 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .batch import GasBatch, build_gas_batch
+from .batch import GasBatch, build_gas_batch, shared_value
 from .case import Case
 from .constants import METER_MOLAR_MASS, METER_PRESSURE, METER_TEMPERATURE, R_UNIVERSAL
-from .errors import InputError
 from .runtime import init_taichi
 
 
@@ -57,11 +56,7 @@ def blowby_l_per_min(mass_per_cycle, speed_rpm, cylinders):
 
 
 def _shared(cases: list[Case], getter, name: str):
-    values = {getter(c) for c in cases}
-    if len(values) != 1:
-        raise InputError(cases[0].source, name, sorted(values), "must be equal for all cases of "
-                         "one batch (they share the crank-angle grid)")
-    return values.pop()
+    return shared_value(cases, getter, name, "they share the crank-angle grid")
 
 
 def run_gas(cases: list[Case], batch: GasBatch | None = None, progress=None,

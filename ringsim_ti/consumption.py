@@ -59,7 +59,10 @@ class ConsumptionResult:
 
 
 def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> ConsumptionResult:
-    """Oil mass flows and LOC of every case from its converged ring-pack cycle."""
+    """Oil mass flows and LOC of every case from its converged ring-pack cycle.
+
+    Evaporation needs the charge temperature: a case whose pressure trace has no
+    T_gas_K column gets NaN evaporation (and NaN total LOC)."""
     def col(f):
         return case_column(cases, f)
 
@@ -75,9 +78,9 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     h_top = col(lambda c: c.rings[top].height)
     rho_oil = col(lambda c: c.oil.density)
     interface = INTERFACE[shared_value(cases, lambda c: c.consumption.vapour_interface,
-                                          "consumption.vapour_interface")]
+                                       "consumption.vapour_interface", "compiled in")]
     diffusion = DIFFUSION[shared_value(cases, lambda c: c.consumption.diffusion,
-                                          "consumption.diffusion")]
+                                       "consumption.diffusion", "compiled in")]
     oil = np.zeros((B, cs.N_CASE_COLUMNS))
     oil[:, cs.CS_SPEED_RPM] = speed
     oil[:, cs.CS_BORE] = bore

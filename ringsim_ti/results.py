@@ -64,7 +64,8 @@ def consumption_variables(oil) -> dict:
     cc = ("case", "crank_angle")
     return {
         "mdot_evaporation": Variable(cc, oil.mdot_evaporation, "kg/s", "oil evaporating from "
-                                     "the free liner surface above the top ring, one cylinder"),
+                                     "the free liner surface above the top ring, one cylinder "
+                                     "(NaN: the trace has no T_gas_K column)"),
         "mdot_blowback_oil": Variable(cc, oil.mdot_blowback_oil, "kg/s", "oil entrained into "
                                       "the chamber by the blow-back gas, one cylinder"),
         "mdot_throwoff": Variable(cc, oil.mdot_throwoff, "kg/s", "oil thrown off the top "

@@ -1,0 +1,45 @@
+"""Benchmark of the coupled ring-pack cycle: case-cycles per second.
+
+Runs a fixed number of cycles (no convergence stop) of the EA111 full-load
+points (coupled ring pack, 5W40) as one batch, after a warm-up run that
+compiles the kernels, and prints wall time, case-cycles per second and the
+mean Reynolds sweeps and Newton iterations per face and crank step.
+
+    python scripts/bench_ring_pack.py [--cycles 3] [--points 2500rpm_100% 5000rpm_100%]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ringsim_ti.case import resolve_cases  # noqa: E402
+from ringsim_ti.model import run_model  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cycles", type=int, default=3)
+    ap.add_argument("--points", nargs="+", default=["2500rpm_100%", "5000rpm_100%"])
+    args = ap.parse_args()
+    n = args.cycles
+    cases = resolve_cases(ROOT / "cases" / "ea111" / "full_load_ring_pack_5W40.toml",
+                          [f"numerics.max_cycles={n}", f"numerics.min_cycles={n}",
+                           "numerics.cycle_tolerance=1e-12"], only=args.points)
+    run_model(cases[:1])                          # compile (offline cache) and warm up
+    t0 = time.perf_counter()
+    res = run_model(cases)
+    wall = time.perf_counter() - t0
+    lu = res.lube
+    print(f"{len(cases)} cases x {n} cycles: {wall:.2f} s, "
+          f"{len(cases) * n / wall:.2f} case-cycles/s; Reynolds sweeps per face-step "
+          f"{lu.reynolds_sweeps_mean.mean():.1f}, Newton iterations {lu.newton_iterations_mean.mean():.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

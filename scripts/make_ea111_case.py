@@ -185,14 +185,14 @@ def main() -> None:
     for oil in ("5W40", "0W30", "0W20"):
         path = args.output.parent / f"full_load_ring_pack_{oil}.toml"
         path.write_text(case_text(args.seal_gap, oil=oil, physics="ring_pack", loads=(1.0,),
-                                  tolerance=1.0e-2, max_cycles=15))
+                                  tolerance=1.0e-2, max_cycles=25))
         print(f"wrote {path}")
     # the surface study of thesis ch. 7.2: unworn liner against nitrided / CrN / DLC
     # compression rings (Tables 9-11, 31-32), 5W40, full load, coupled ring pack
     for coating in ("nitrided", "CrN", "DLC"):
         path = args.output.parent / f"full_load_ring_pack_{coating}.toml"
         path.write_text(case_text(args.seal_gap, physics="ring_pack", loads=(1.0,),
-                                  tolerance=1.0e-2, max_cycles=15, cr_surface=coating,
+                                  tolerance=1.0e-2, max_cycles=25, cr_surface=coating,
                                   liner_surface="unworn_liner"))
         print(f"wrote {path}")
 

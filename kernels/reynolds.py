@@ -27,7 +27,7 @@ residual is left. The stop is a residual stop on the complementarity
 function min(p - p_cav, p - p_GS), relative to the largest |p - p_cav|,
 checked every ``check_every`` sweeps; an active-set pass counts as a sweep.
 On the EA111 ring pack the active set takes the mean sweeps per solve from
-~650 (PSOR alone) to ~15 and makes the coupled cycle 6.8x faster
+~650 (PSOR alone) to ~15 and makes the coupled cycle 6.9x faster
 (scripts/bench_ring_pack.py, before and after this change on one machine),
 with the same fmep at the periodic points.
 The pressure array is the warm start and is overwritten by the solution; a

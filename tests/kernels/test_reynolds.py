@@ -224,3 +224,19 @@ def test_batch_equals_single_and_warm_start():
     # warm start from the converged solution: no sweep needed
     _, ow = solve(par, hmin, n=121, prof=prof, p0=pb.copy())
     assert np.all(ow[:, rs.O_SWEEPS] == 0)
+
+
+def test_active_set_settles_the_free_boundary_in_a_few_passes():
+    """The primal-dual active set solves the discrete complementarity problem exactly:
+    a cavitating parabolic face (film rupture inside the face) reaches the 1e-13
+    residual within a few tens of sweeps from a cold start, where projected SOR alone
+    needs thousands at n = 201 (the number of sweeps counts the active-set passes)."""
+    par = base_par(B=3)
+    par[:, rs.P_U] = [10.0, -4.0, 2.0]
+    par[:, rs.P_OFFSET] = [0.0, 2e-4, -1e-4]
+    hmin = np.array([1.0e-6, 0.6e-6, 2.0e-6])
+    p, out = solve(par, hmin)
+    assert np.all(out[:, rs.O_RES] <= TOL)
+    assert np.all(out[:, rs.O_SWEEPS] <= 40), out[:, rs.O_SWEEPS]
+    # the film ruptured inside the face: the Reynolds exit condition was active
+    assert np.all(np.abs(out[:, rs.O_XOUT]) < 0.5 * 1.2e-3)

@@ -110,10 +110,9 @@ TR_FILM = 9          # film left on the liner behind the face [m]
 TR_ITER = 10         # Newton iterations
 TR_SWEEPS = 11       # Reynolds sweeps
 TR_WTENSION = 12     # pretension load [N/m]
-TR_POOL_LEAD = 13    # oil pool at the leading edge after the step, before an oil ring drains it [m^2]
-TR_FREE_FILM = 14    # top face only: mean film on the liner it uncovered above it since TDC [m]
-TR_THROW = 15        # top face only: oil thrown off its leading edge into the chamber [kg/s]
-N_TRACE = 16
+TR_FREE_FILM = 13    # top face only: mean film on the liner it uncovered above it since TDC [m]
+TR_THROW = 14        # top face only: oil thrown off its leading edge into the chamber [kg/s]
+N_TRACE = 15
 
 # columns of lube_totals[c, :]
 LT_CHANGE = 0        # max over faces of the relative change of the geometric-mean h (eq. 106)
@@ -273,6 +272,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
                 lube_totals[c, LT_OIL_DEFICIT] = lube_totals[c, LT_OIL_DEFICIT] - pool
             pool = 0.0
         throw = 0.0
+        free_film = 0.0
         if f == 0:
             # throw-off of the top ring's leading-edge pool into the chamber on a
             # decelerating upstroke (eq. 100-103); the oil leaves the pool, so a
@@ -287,7 +287,6 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
             thrown = ti.min(throw * dt / (rho * circ), pool)
             pool = pool - thrown
             lube_totals[c, LT_OIL_THROWN] = lube_totals[c, LT_OIL_THROWN] + thrown
-        face_trace[c, f, TR_THROW, step] = throw
         face_state[c, f, pool_col] = pool
         lube_totals[c, LT_OIL_SQUEEZE] = lube_totals[c, LT_OIL_SQUEEZE] + (q_out - q_in) * dt
         # trailing edge: the outflow covers the nodes the trailing edge uncovered
@@ -297,12 +296,11 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         rest = ot.deposit(c, ti.min(z_te, z_te_prev), ti.max(z_te, z_te_prev), q_out * dt, h_cap,
                           z0, dz, liner_film)
         face_state[c, f, trail_col] = face_state[c, f, trail_col] + rest
-        face_trace[c, f, TR_POOL_LEAD, step] = face_state[c, f, pool_col]
-        free_film = 0.0
         if f == 0:
             # the free liner surface above the top ring (evaporation, eq. 77-78)
             free_film = ot.mean_film(c, face_geom[c, f, FG_Z] - 0.5 * b, zc - 0.5 * b, z0, dz,
                                      liner_film)
+        face_trace[c, f, TR_THROW, step] = throw
         face_trace[c, f, TR_FREE_FILM, step] = free_film
         if face_geom[c, f, FG_DRAIN] > 0.5:
             lube_totals[c, LT_OIL_DRAINED] = lube_totals[c, LT_OIL_DRAINED] + \

@@ -36,7 +36,7 @@ from .case import Case
 from .friction import LubeResult, piston_motion
 from .kernels import consumption as cs
 from .kernels import ring_pack as rp
-from .lubrication import vogel_viscosity
+from .lubrication import liner_temperature, vogel_viscosity
 from .solver import GasResult
 from .constants import R_UNIVERSAL
 
@@ -94,8 +94,7 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
 
     # evaporation from the free liner above the top ring
     z = lube.liner_z
-    t_liner = np.array([np.interp(z, c.liner.temperature_position, c.liner.temperature)
-                        for c in cases])
+    t_liner = liner_temperature(cases, z)
     ev = np.zeros((B, n, cs.N_EVAP_LINER_INPUTS))
     ev[:, :, cs.EL_P_GAS] = gas.p_cyl
     ev[:, :, cs.EL_T_GAS] = gas.t_gas if gas.t_gas is not None else np.nan

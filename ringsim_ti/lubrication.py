@@ -51,6 +51,13 @@ class LubeBatch:
     n_nodes: int
 
 
+def liner_temperature(cases: list[Case], z: np.ndarray) -> np.ndarray:
+    """Liner surface temperature [K] of every case at the liner positions z [m] (B, NZ):
+    linear in the case's temperature profile, constant beyond its ends."""
+    return np.array([np.interp(z, c.liner.temperature_position, c.liner.temperature)
+                     for c in cases])
+
+
 def vogel_viscosity(t_kelvin, a, b, c):
     """Dynamic viscosity [Pa s]: eta = a exp(b / (T - c)), T in degC (eq. 133)."""
     return a * np.exp(b / (np.asarray(t_kelvin) - 273.15 - c))
@@ -151,8 +158,7 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     z_bottom = float(np.max(face_geom[:, -1, rp.FG_Z] + par[:, -1, rs.P_B])) + stroke + 2 * dz
     nz = int(math.ceil((z_bottom - z_top) / dz)) + 1
     z = z_top + dz * np.arange(nz)
-    t_liner = np.array([np.interp(z, c.liner.temperature_position, c.liner.temperature)
-                        for c in cases])
+    t_liner = liner_temperature(cases, z)
     eta = vogel_viscosity(t_liner, col(lambda c: c.oil.vogel_a)[:, None],
                           col(lambda c: c.oil.vogel_b)[:, None],
                           col(lambda c: c.oil.vogel_c)[:, None])

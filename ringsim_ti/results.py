@@ -49,6 +49,9 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tu
                            "cycles computed until periodic"),
         "converged": Variable(("case",), gas.converged.astype(np.int32), "1",
                               "1 if the cycle converged, else 0"),
+        "period": Variable(("case",), _period(gas), "1",
+                           "cycles the converged limit cycle spans (0: not periodic); its "
+                           "crank-angle traces, totals and cycle means are the mean over them"),
         "status": Variable(("case",), np.array(gas.status, dtype=object), "1",
                            "'ok' or the failure reason"),
     }
@@ -121,6 +124,12 @@ def lube_variables(lube) -> dict:
     }
 
 
+def _period(gas: GasResult) -> np.ndarray:
+    if gas.period is None:
+        return gas.converged.astype(np.int32)
+    return gas.period.astype(np.int32)
+
+
 def resolved_toml(cases: list[Case]) -> str:
     """All resolved cases as one TOML document: a table ``[case."<name>"]`` per case."""
     return to_toml({"case": {c.name: case_to_dict(c) for c in cases}})
@@ -138,7 +147,7 @@ def summary_table(cases: list[Case], gas: GasResult, lube=None, oil=None) -> str
     if oil is not None:
         ring_heads += ["LOC evap/blow-back/throw-off [g/h]", "LOC [g/h]"]
     heads = ["case", "speed [rpm]", "load [%]", "blow-by [l/min]", *vol_heads, *ring_heads,
-             "cycles", "status"]
+             "cycles", "period", "status"]
     peak = gas.p_interring.max(axis=2) / 1e5
     rows = []
     for i, c in enumerate(cases):
@@ -154,7 +163,7 @@ def summary_table(cases: list[Case], gas: GasResult, lube=None, oil=None) -> str
             ring_cols.append(f"{oil.loc_total[i]:.3g}")
         rows.append([c.name, f"{c.operating.speed:.0f}", f"{100 * c.operating.load:.0f}",
                      f"{gas.blowby[i]:.3f}", *[f"{p:.2f}" for p in peak[i]], *ring_cols,
-                     f"{gas.cycles[i]}", gas.status[i]])
+                     f"{gas.cycles[i]}", f"{_period(gas)[i]}", gas.status[i]])
     widths = [max(len(h), *(len(r[j]) for r in rows)) for j, h in enumerate(heads)]
     line = "  ".join(h.rjust(w) if j else h.ljust(w) for j, (h, w) in enumerate(zip(heads, widths)))
     out = [line, "-" * len(line)]

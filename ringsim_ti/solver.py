@@ -16,6 +16,7 @@ import numpy as np
 from .batch import GasBatch, build_gas_batch, shared_value
 from .case import Case
 from .constants import METER_MOLAR_MASS, METER_PRESSURE, METER_TEMPERATURE, R_UNIVERSAL
+from .periodic import CycleWindow
 from .runtime import init_taichi
 
 
@@ -43,6 +44,8 @@ class GasResult:
     status: list[str] = field(default_factory=list)
     t_gas: np.ndarray | None = None  # (B, n_steps) K charge temperature from the trace (NaN: none)
     change_history: np.ndarray | None = None   # (cycles, B) relative change per cycle
+    period: np.ndarray | None = None # (B,) cycles of the limit cycle (0: not periodic);
+    #                                  traces and totals are its mean (ringsim_ti.periodic)
 
 
 def blowby_l_per_min(mass_per_cycle, speed_rpm, cylinders):
@@ -94,6 +97,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     tol = np.array([c.numerics.cycle_tolerance for c in cases])
     min_cycles = np.array([c.numerics.min_cycles for c in cases])
     max_cycles = np.array([c.numerics.max_cycles for c in cases])
+    max_period = np.array([c.numerics.max_period for c in cases])
 
     p_state = np.repeat(batch.scalars[:, CS_P_CRANKCASE:CS_P_CRANKCASE + 1], n_vol, axis=1)
     p_start = p_state.copy()
@@ -126,6 +130,17 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         fres = np.zeros((B * F, equilibrium.N_RES))
         face_trace = np.zeros((B, F, rp.N_TRACE, n_steps))
         lube_totals = np.zeros((B, rp.N_LUBE_TOTALS))
+    # limit cycles of k > 1 cycles (ringsim_ti.periodic): what is averaged over the period
+    averaged = [(mdot_bb, None), (mdot_back, None), (totals, [CT_MASS_IN, CT_MASS_OUT])]
+    h_log = None
+    if coupled:
+        oil_totals = list(range(rp.LT_OIL_SUPPLIED, rp.N_LUBE_TOTALS))
+        averaged += [(face_trace, None), (lube_totals, oil_totals)]
+
+        def h_log():
+            return lube.face_state[:, :, rp.FS_HMEAN_PREV]
+    window = CycleWindow(int(max_period.max()), p_trace, h_log, averaged)
+    period = np.zeros(B, dtype=np.int64)
     for cycle in range(1, int(max_cycles.max()) + 1):
         run_now = active == 1
         p_start[run_now] = p_state[run_now]
@@ -146,9 +161,13 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         cycles[run_now] += 1
         history.append(np.where(run_now, change, np.nan))
         failed = run_now & (status != STATUS_OK)
-        done = run_now & ~failed & (cycles >= min_cycles) & (change < tol)
+        window.push(run_now & ~failed, cycles, change)
+        k_found = window.period(tol, cycles, min_cycles, max_period)
+        done = run_now & ~failed & (k_found > 0)
         exhausted = run_now & ~failed & ~done & (cycles >= max_cycles)
         converged[done] = 1
+        period[done] = k_found[done]
+        window.average(done, period)
         for code, text in ((STATUS_NONFINITE, "diverged: non-finite or non-positive interring "
                             "pressure at crank angle {:.1f} deg"),
                            (STATUS_SUBSTEP_LIMIT, "RK4 sub-step limit numerics.max_substeps "
@@ -167,7 +186,8 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
                     for i in np.flatnonzero(sel)]
         if exhausted.any():
             reason[exhausted] = [f"not periodic after {cycles[i]} cycles (change "
-                                 f"{change[i]:.2e} > cycle_tolerance {tol[i]:.1e})"
+                                 f"{change[i]:.2e} > cycle_tolerance {tol[i]:.1e}; no limit "
+                                 f"cycle of up to {max_period[i]} cycles)"
                                  for i in np.flatnonzero(exhausted)]
         active[done | failed | exhausted] = 0
         if progress is not None:
@@ -187,7 +207,8 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         p_state_end=p_state, blowby=blowby_l_per_min(totals[:, CT_MASS_OUT], speed, cylinders),
         cycles=cycles, converged=converged, cycle_change=totals[:, CT_CHANGE].copy(),
         substeps=totals[:, CT_SUBSTEPS].copy(), status=list(reason),
-        t_gas=_table_at(batch.t_gas_table, crank), change_history=np.array(history))
+        t_gas=_table_at(batch.t_gas_table, crank), change_history=np.array(history),
+        period=period)
     lube_result = None
     if coupled:
         from .friction import lube_result_from_traces

@@ -505,14 +505,23 @@ def default_max_memory() -> int:
 
 
 def case_bytes(case: Case) -> int:
-    """Estimated memory of one case in a batch [bytes]: the crank-resolved arrays
-    (volumes + rings + 4 traces, float64), the trace tables, times a safety factor."""
+    """Estimated memory of one case in a batch [bytes], float64 times a safety factor:
+    the crank-resolved arrays (volumes + rings + 4 traces), the trace tables, the
+    limit-cycle window (max_period + 1 pressure traces and max_period of the two flows,
+    ringsim_ti.periodic) and, for the coupled ring pack, the face traces (1 +
+    max_period of them) and the per-ring result traces."""
+    from .kernels.ring_pack import N_TRACE
     from .traces import TABLE_POINTS
 
     n_crank = int(round(720.0 / case.numerics.crank_step))
     n_rings = len(case.rings)
     n_volumes = 2 * (n_rings - 1) - 1
-    return int(BYTES_SAFETY * 8 * ((n_volumes + n_rings + 4) * n_crank + 2 * TABLE_POINTS))
+    k = case.numerics.max_period
+    rows = (n_volumes + n_rings + 4) + (k + 1) * n_volumes + 2 * k
+    if case.numerics.physics == "ring_pack":
+        n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
+        rows += (1 + k) * n_faces * N_TRACE + 10 * n_rings
+    return int(BYTES_SAFETY * 8 * (rows * n_crank + 2 * TABLE_POINTS))
 
 
 def chunk_samples_for(max_memory: int, per_case: int, n_points: int, n_samples: int) -> int:

@@ -23,7 +23,13 @@ What it models (per case and crank step, SI units throughout)
       edge, split into n layers with a linear (Couette) velocity profile; a
       layer whose inertia force (piston deceleration on the upstroke) exceeds
       the viscous force between it and its neighbour leaves at its own
-      velocity [eq. 102], capped by the accumulated volume [eq. 103].
+      velocity [eq. 102], capped by the accumulated volume [eq. 103]. The
+      ring pack integrates eq. 102 over each crank step
+      (:func:`throw_off_volume_step`: the sliding speed falls to zero within
+      the last step before TDC) with the layers spanning the gap at the
+      leading edge: the Couette profile needs the liner and the ring face as
+      its walls, so only the oil under the converging edge is exposed (thesis
+      ch. 6.6.3); oil piled up beyond the edge stays in the pool.
 
 Assumptions
     * The charge is air (molar mass 28.96 g/mol, Table 19) for every property
@@ -223,7 +229,8 @@ TI_ETA_OIL = 4                 # Pa s
 TI_RHO_OIL = 5                 # kg/m^3
 TI_BORE = 6                    # m
 TI_DT = 7                      # s, time step the cap of eq. 103 refers to
-N_THROWOFF_INPUTS = 8
+TI_V_END = 8                   # m/s, piston velocity at the step end (throw_off_step_batch)
+N_THROWOFF_INPUTS = 9
 
 EvapState = ti.types.vector(N_EVAP_OUT, ti.f64)
 
@@ -532,6 +539,46 @@ def throw_off_mass_flow(v_acc: ti.f64, h_pool: ti.f64, accel: ti.f64, v_piston: 
     return total
 
 
+
+@ti.func
+def throw_off_volume_step(v_acc: ti.f64, h_pool: ti.f64, accel: ti.f64, v_start: ti.f64,
+                          v_end: ti.f64, eta_oil: ti.f64, rho_oil: ti.f64, bore: ti.f64,
+                          dt: ti.f64, n_layers: ti.i32) -> ti.f64:
+    """Oil volume [m^3] thrown off over one crank step: eq. 102 integrated in time.
+
+    Layer i (centre xi_i from the liner, as in :func:`throw_off_mass_flow`) leaves
+    while its inertia exceeds the viscous force, rho a xi_i dh > eta u / h_pool,
+    i.e. while the sliding speed u = |v| is below u_i = rho a xi_i dh h_pool / eta.
+    Near TDC u falls to zero within the last step (1 deg at 5000 rpm is 0.5 m/s), so
+    taking eq. 102 at the step-start speed for the whole step overstates the loss
+    several-fold and ties it to the crank step. Here u falls linearly from
+    u0 = |v_start| to u1 = |v_end| over dt (the piston decelerating; u1 = 0 where
+    the upstroke ends within the step), and each layer loses
+        pi D dh xi_i * integral of u dt over the part of the step with u < u_i
+    = pi D dh xi_i (min(u0, u_i)^2 - min(u1, u_i)^2) dt / (2 (u0 - u1)) for u0 > u1,
+    and pi D dh xi_i u0 dt at constant u0 < u_i. The sum is capped by the
+    accumulated volume v_acc (eq. 103). Zero unless an upstroke decelerates
+    (v_start < 0, accel > 0). Inputs as :func:`throw_off_mass_flow`, v_end [m/s]
+    the piston velocity at the step end."""
+    total = 0.0
+    if v_acc > 0.0 and h_pool > 0.0 and accel > 0.0 and v_start < 0.0:
+        u0 = -v_start
+        u1 = ti.max(-v_end, 0.0)
+        dh = h_pool / n_layers
+        for i in range(n_layers):
+            xi = (i + 0.5) / n_layers
+            u_crit = rho_oil * accel * xi * dh * h_pool / eta_oil
+            distance = 0.0      # integral of u dt while the layer leaves [m]
+            if u0 > u1:
+                ua = ti.min(u0, u_crit)
+                ub = ti.min(u1, u_crit)
+                distance = (ua * ua - ub * ub) * dt / (2.0 * (u0 - u1))
+            elif u0 < u_crit:
+                distance = u0 * dt
+            total = total + ti.math.pi * bore * dh * xi * distance
+        total = ti.min(total, v_acc)
+    return total
+
 # --- batch entry points (leading axis = case) -------------------------------------
 @ti.kernel
 def properties_batch(t: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -623,6 +670,19 @@ def throw_off_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3), n_layers: ti.
                 steps[c, j, TI_V_PISTON], steps[c, j, TI_ETA_OIL], steps[c, j, TI_RHO_OIL],
                 steps[c, j, TI_BORE], steps[c, j, TI_DT], n_layers)
 
+
+
+@ti.kernel
+def throw_off_step_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3), n_layers: ti.i32,
+                         out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+    """out[c, j] = oil volume thrown off over a step [m^3] (:func:`throw_off_volume_step`)
+    from steps[c, j, TI_*] with the step-end piston velocity in TI_V_END."""
+    for c in range(steps.shape[0]):
+        for j in range(steps.shape[1]):
+            out[c, j] = throw_off_volume_step(
+                steps[c, j, TI_V_ACC], steps[c, j, TI_H_POOL], steps[c, j, TI_ACCEL],
+                steps[c, j, TI_V_PISTON], steps[c, j, TI_V_END], steps[c, j, TI_ETA_OIL],
+                steps[c, j, TI_RHO_OIL], steps[c, j, TI_BORE], steps[c, j, TI_DT], n_layers)
 
 @ti.kernel
 def evaporation_liner_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),

@@ -15,7 +15,7 @@ What it models
        nodes); the film met ahead of the face and the film left behind from
        :mod:`oil_transport`; on a decelerating upstroke the top ring's
        leading-edge pool is partly thrown off into the chamber
-       (:func:`consumption.throw_off_mass_flow`, eq. 100-103) and leaves the
+       (:func:`consumption.throw_off_volume_step`, eq. 100-103) and leaves the
        pool (trace TR_THROW, total LT_OIL_THROWN);
     2. the labyrinth gas flow over the step (:mod:`gasflow`), the rings
        seating with the liner friction of step 1 in their axial force.
@@ -112,7 +112,8 @@ TR_SWEEPS = 11       # Reynolds sweeps
 TR_WTENSION = 12     # pretension load [N/m]
 TR_FREE_FILM = 13    # top face only: mean film on the liner it uncovered above it since TDC [m]
 TR_THROW = 14        # top face only: oil thrown off its leading edge into the chamber [kg/s]
-N_TRACE = 15
+TR_TOP_LAND = 15     # top face only: its TDC pool left above its TDC position [m^2 per step]
+N_TRACE = 16
 
 # columns of lube_totals[c, :]
 LT_CHANGE = 0        # max over faces of the relative change of the geometric-mean h (eq. 106)
@@ -123,7 +124,8 @@ LT_OIL_DRAINED = 4   # oil drained by the oil ring [m^2]
 LT_OIL_SQUEEZE = 5   # sum of (q_out - q_in) dt: oil released by the films' squeeze [m^2]
 LT_OIL_DEFICIT = 6   # oil a film took beyond what its inlet had (pools cannot go negative) [m^2]
 LT_OIL_THROWN = 7    # oil thrown off the top face's leading edge into the chamber [m^2]
-N_LUBE_TOTALS = 8
+LT_OIL_TOP_LAND = 8  # oil the top face leaves above its TDC position (its TDC pool) [m^2]
+N_LUBE_TOTALS = 9
 
 STATUS_NEWTON = 3
 U_REVERSAL = 1.0e-3  # m/s: sliding speeds below this take the coming direction
@@ -228,10 +230,16 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         if sgn < 0.0:
             pool_col = FS_POOL_BOTTOM
             trail_col = FS_POOL_TOP
+        top_land = 0.0
         if sgn != face_state[c, f, FS_SGN]:
             # reversal: the pool that led now trails and stays on the liner as a
             # puddle over one face height behind the trailing edge
             z_te0 = zc_prev + sgn * 0.5 * b
+            if f == 0 and sgn < 0.0:
+                # the top ring's pool left above its TDC position: no ring sweeps
+                # there again (the piston's top land runs clear of the liner)
+                top_land = face_state[c, f, trail_col]
+                lube_totals[c, LT_OIL_TOP_LAND] = lube_totals[c, LT_OIL_TOP_LAND] + top_land
             rest0 = ot.deposit(c, ti.min(z_te0, z_te0 + sgn * b), ti.max(z_te0, z_te0 + sgn * b),
                                face_state[c, f, trail_col], 1.0, z0, dz, liner_film)
             face_state[c, f, trail_col] = rest0
@@ -275,16 +283,24 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         free_film = 0.0
         if f == 0:
             # throw-off of the top ring's leading-edge pool into the chamber on a
-            # decelerating upstroke (eq. 100-103); the oil leaves the pool, so a
-            # pool is not thrown again next cycle. Radial pool height: the gap at
-            # the leading edge, or a 45-degree fillet of the pool's cross-section
+            # decelerating upstroke (eq. 100-103), integrated over the step (the
+            # sliding speed falls to zero within the last step before TDC); the oil
+            # leaves the pool, so a pool is not thrown again next cycle. The layers
+            # span the gap at the leading edge: the Couette profile of eq. 101 needs
+            # the liner and the ring face as its two no-slip walls, so only the oil
+            # under the converging edge is exposed (thesis ch. 6.6.3); oil piled up
+            # beyond the edge stays in the pool
             h_edge = h + rs.face_profile(r, -sgn * 0.5 * b, par, prof)
             circ = face_geom[c, f, FG_CIRCUMFERENCE]
             rho = lube[c, LS_RHO_OIL]
-            throw = cs.throw_off_mass_flow(
-                pool * circ, ti.max(h_edge, ti.sqrt(2.0 * pool)), motion[2], v, par[r, rs.P_ETA],
-                rho, circ / ti.math.pi, dt, ti.cast(lube[c, LS_THROW_LAYERS], ti.i32))
-            thrown = ti.min(throw * dt / (rho * circ), pool)
+            v_end = piston_motion((phi + dphi) * ti.math.pi / 180.0,
+                                  scalars[c, gf.CS_CRANK_RADIUS], scalars[c, gf.CS_CONROD],
+                                  scalars[c, gf.CS_PIN_OFFSET], omega)[1]
+            thrown = ti.min(pool, cs.throw_off_volume_step(
+                pool * circ, h_edge, motion[2], v, v_end,
+                par[r, rs.P_ETA], rho, circ / ti.math.pi, dt,
+                ti.cast(lube[c, LS_THROW_LAYERS], ti.i32)) / circ)
+            throw = rho * circ * thrown / dt
             pool = pool - thrown
             lube_totals[c, LT_OIL_THROWN] = lube_totals[c, LT_OIL_THROWN] + thrown
         face_state[c, f, pool_col] = pool
@@ -301,6 +317,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
             free_film = ot.mean_film(c, face_geom[c, f, FG_Z] - 0.5 * b, zc - 0.5 * b, z0, dz,
                                      liner_film)
         face_trace[c, f, TR_THROW, step] = throw
+        face_trace[c, f, TR_TOP_LAND, step] = top_land
         face_trace[c, f, TR_FREE_FILM, step] = free_film
         if face_geom[c, f, FG_DRAIN] > 0.5:
             lube_totals[c, LT_OIL_DRAINED] = lube_totals[c, LT_OIL_DRAINED] + \

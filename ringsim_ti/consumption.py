@@ -21,6 +21,14 @@ mass flows into the combustion chamber from three sources:
   takes the thrown oil off the pool, so the cap of eq. 103 holds over the
   whole cycle and a pool is not thrown again in the next one.
 
+Not a source of the thesis, reported next to them and not in ``loc_total``: the
+oil the top ring carries above its TDC position (``loc_top_land``). What the top
+ring's leading-edge pool holds when the up-stroke ends stays on the liner above
+the ring's TDC position, where no ring passes again; there it is exposed to the
+chamber, and the piston's top land may throw it off. The thesis leaves that out
+(ch. 6.6.3, "outside the scope of this thesis"). The number tells how much oil the
+ring pack delivers towards the chamber beyond the three modelled sources.
+
 Evaporation and blow-back are one-way: the oil they take (nanometres of film
 per cycle) is not taken off the films of the next cycle, as in the thesis. LOC is the cycle-mean mass flow of
 one cylinder times the number of cylinders, in g/h.
@@ -56,6 +64,8 @@ class ConsumptionResult:
     loc_total: np.ndarray          # (B,) g/h
     loc_fuel_ratio: np.ndarray     # (B,) 1, LOC / fuel flow (NaN: fuel flow not given)
     land_oil_film: np.ndarray      # (B,) m, second-land film used for the blow-back
+    mdot_top_land: np.ndarray      # (B, n) kg/s, oil the top ring leaves above its TDC position
+    loc_top_land: np.ndarray       # (B,) g/h, engine; not in loc_total (module docstring)
 
 
 def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> ConsumptionResult:
@@ -132,6 +142,8 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     # throw-off from the top ring's leading edge, computed in the ring-pack step (the
     # thrown oil leaves the pool there)
     m_throw = ft[:, 0, rp.TR_THROW].copy()
+    dt = (crank[1] - crank[0]) * np.pi / 180.0 / (speed * np.pi / 30.0)          # (B,) s
+    m_top_land = ft[:, 0, rp.TR_TOP_LAND] * (np.pi * bore * rho_oil / dt)[:, None]
 
     def loc(m):
         return m.mean(axis=1) * cylinders * KG_PER_S_TO_G_PER_H
@@ -140,4 +152,4 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     fuel = col(lambda c: c.operating.fuel_flow) * KG_PER_S_TO_G_PER_H
     ratio = np.divide(total, fuel, out=np.full(B, np.nan), where=fuel > 0)
     return ConsumptionResult(m_evap, m_blow, m_throw, loc(m_evap), loc(m_blow), loc(m_throw),
-                             total, ratio, h_land)
+                             total, ratio, h_land, m_top_land, loc(m_top_land))

@@ -64,6 +64,8 @@ class ModelResult:
             out["loc_blowback"] = (oc.loc_blowback, "g/h", "oil consumption by blow-back")
             out["loc_throwoff"] = (oc.loc_throwoff, "g/h", "oil consumption by throw-off")
             out["loc_total"] = (oc.loc_total, "g/h", "total oil consumption")
+            out["loc_top_land"] = (oc.loc_top_land, "g/h", "oil carried above the top ring's "
+                                   "TDC position (not in loc_total)")
         return out
 
     def store_contents(self):

@@ -84,6 +84,12 @@ def consumption_variables(oil) -> dict:
                                    "the measured fuel flow (NaN: fuel flow not given)"),
         "land_oil_film": Variable(("case",), oil.land_oil_film, "m", "mean oil film on the "
                                   "second land used for the blow-back entrainment"),
+        "mdot_top_land": Variable(cc, oil.mdot_top_land, "kg/s", "oil the top ring leaves "
+                                  "above its TDC position when its up-stroke ends (its "
+                                  "leading-edge pool), one cylinder; not a modelled source"),
+        "loc_top_land": Variable(("case",), oil.loc_top_land, "g/h", "oil the top ring carries "
+                                 "above its TDC position, engine; not in loc_total (its fate, "
+                                 "e.g. top-land throw-off, is not modelled)"),
     }
 
 
@@ -145,7 +151,8 @@ def summary_table(cases: list[Case], gas: GasResult, lube=None, oil=None) -> str
             ring_heads += [f"fmep {r} HD/CT/tot [kPa]"]
         ring_heads += ["fmep pack [kPa]"]
     if oil is not None:
-        ring_heads += ["LOC evap/blow-back/throw-off [g/h]", "LOC [g/h]"]
+        ring_heads += ["LOC evap/blow-back/throw-off [g/h]", "LOC [g/h]",
+                       "above top ring [g/h]"]
     heads = ["case", "speed [rpm]", "load [%]", "blow-by [l/min]", *vol_heads, *ring_heads,
              "cycles", "period", "status"]
     peak = gas.p_interring.max(axis=2) / 1e5
@@ -161,6 +168,7 @@ def summary_table(cases: list[Case], gas: GasResult, lube=None, oil=None) -> str
             ring_cols.append(f"{oil.loc_evaporation[i]:.3g}/{oil.loc_blowback[i]:.3g}/"
                              f"{oil.loc_throwoff[i]:.3g}")
             ring_cols.append(f"{oil.loc_total[i]:.3g}")
+            ring_cols.append(f"{oil.loc_top_land[i]:.3g}")
         rows.append([c.name, f"{c.operating.speed:.0f}", f"{100 * c.operating.load:.0f}",
                      f"{gas.blowby[i]:.3f}", *[f"{p:.2f}" for p in peak[i]], *ring_cols,
                      f"{gas.cycles[i]}", f"{_period(gas)[i]}", gas.status[i]])

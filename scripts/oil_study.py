@@ -72,7 +72,8 @@ def main() -> int:
             pack = lu.fmep[i].sum() / 1e3
             m = lu.moft[i, 0]
             print(f"{n:>11} {cols} {pack:7.2f} {pack / ENGINE_FMEP[n]:6.1%} "
-                  f"{m.min() * 1e6:5.2f}-{m.max() * 1e6:5.2f}   {gas.status[i]}")
+                  f"{m.min() * 1e6:5.2f}-{m.max() * 1e6:5.2f}   {gas.status[i]}"
+                  + (f" (period {gas.period[i]})" if gas.period[i] > 1 else ""))
     hd = lu.fmep_hd.sum(axis=1).reshape(len(variants), 6) / 1e3
     ct = lu.fmep_ct.sum(axis=1).reshape(len(variants), 6) / 1e3
     print(f"\npack HD fmep [kPa] per variant (rows {', '.join(variants)}) vs speed:\n",
@@ -87,13 +88,14 @@ def main() -> int:
     print("\noil consumption of the engine [g/h] by source, and as a share of the measured fuel "
           "flow (Table C.1)")
     print(f"{'variant':>9} {'speed [rpm]':>11} {'evaporation':>12} {'blow-back':>10} "
-          f"{'throw-off':>10} {'total':>8} {'LOC/fuel':>9} {'pack fmep [kPa]':>16}")
+          f"{'throw-off':>10} {'total':>8} {'LOC/fuel':>9} {'pack fmep [kPa]':>16} "
+          f"{'above top ring (not in total)':>30}")
     for k, variant in enumerate(variants):
         for i in range(k * 6, k * 6 + 6):
             print(f"{variant:>9} {cases[i].operating.speed:11.0f} {oc.loc_evaporation[i]:12.3f} "
                   f"{oc.loc_blowback[i]:10.4f} {oc.loc_throwoff[i]:10.2e} "
                   f"{oc.loc_total[i]:8.3f} {oc.loc_fuel_ratio[i]:9.3%} "
-                  f"{lu.fmep[i].sum() / 1e3:16.2f}")
+                  f"{lu.fmep[i].sum() / 1e3:16.2f} {oc.loc_top_land[i]:30.3g}")
     print(f"cases ok: {sum(s == 'ok' for s in gas.status)} of {len(cases)}")
     return 0
 

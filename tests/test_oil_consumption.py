@@ -68,6 +68,28 @@ def test_throw_off_leaves_the_pool_only_on_the_upstroke(pack):
                                lube.oil_totals[:, rp.LT_OIL_THROWN], rtol=1e-9, atol=1e-30)
 
 
+
+def test_oil_left_above_the_top_ring_is_its_pool_at_each_tdc(pack):
+    """loc_top_land is what the top ring's leading-edge pool holds when its up-stroke
+    ends (once per TDC, so at most two steps of a cycle), the same oil the ring pack
+    counts in LT_OIL_TOP_LAND; it is reported beside the LOC sources, not in
+    loc_total (checked above)."""
+    cases, gas, lube = pack
+    oc = oil_consumption(cases, gas, lube)
+    m = oc.mdot_top_land
+    assert np.all(m >= 0.0)
+    assert m.any() and np.all((m > 0).sum(axis=1) <= 2)
+    steps = np.flatnonzero(m.any(axis=0))
+    assert np.all(np.min(np.abs(gas.crank_angle[steps][:, None] - [0.0, 360.0, 720.0]),
+                         axis=1) <= 1.0)
+    speed = np.array([c.operating.speed for c in cases])
+    dt = np.pi / 180.0 / (speed * np.pi / 30.0)
+    rho = np.array([c.oil.density for c in cases])
+    circ = np.pi * np.array([c.engine.bore for c in cases])
+    np.testing.assert_allclose(m.sum(axis=1) * dt / (rho * circ),
+                               lube.oil_totals[:, rp.LT_OIL_TOP_LAND], rtol=1e-12, atol=1e-30)
+    np.testing.assert_allclose(oc.loc_top_land, m.mean(axis=1) * 3 * 3.6e6, rtol=1e-12)
+
 def test_no_oil_no_reverse_flow_no_vapour_pressure_give_zero(pack):
     cases, gas, lube = pack
     dry = lube.face_trace.copy()

@@ -377,6 +377,76 @@ def test_throw_off_batch_equals_single():
         np.testing.assert_allclose(batch[k], throw_off(steps[k:k + 1])[0], rtol=1e-12, atol=0.0)
 
 
+
+def throw_off_step(rows, n_layers=20):
+    rows = np.ascontiguousarray(rows, dtype=np.float64)
+    out = np.zeros(rows.shape[:2])
+    cs.throw_off_step_batch(rows, n_layers, out)
+    return out
+
+
+def approach_to_tdc(rpm, step_deg, phi_from=700.0, h_pool=80e-6, v_acc=1.0):
+    """Per-step inputs of the last phi_from..720 deg of an up-stroke (EA111 crank train)."""
+    omega = rpm * math.pi / 30.0
+    phi = np.arange(phi_from, 720.0 + 0.5 * step_deg, step_deg)
+    motion = np.zeros((1, phi.size, 3))
+    piston_motion_batch(phi, np.array([86.9e-3 / 2]), np.array([138e-3]), np.zeros(1),
+                        np.array([omega]), motion)
+    dt = step_deg * math.pi / 180.0 / omega
+    m = motion[0]
+    return np.array([[to_step(v_acc=v_acc, h_pool=h_pool, accel=m[j, 2], v=m[j, 1], eta=6e-3,
+                              dt=dt) + [m[j + 1, 1]] for j in range(phi.size - 1)]])
+
+
+def test_throw_off_over_a_step_is_eq_102_integrated_in_time():
+    """One step with the speed falling linearly to zero: the exact integral equals a
+    fine midpoint sum of the instantaneous eq. 102 over sub-steps (independent
+    quadrature of the same law)."""
+    u0, a, dt = 0.5, 1.5e4, 3.3e-5
+    exact = throw_off_step([[to_step(v_acc=1.0, h_pool=80e-6, accel=a, v=-u0, eta=6e-3, dt=dt)
+                             + [0.0]]])[0, 0]
+    n = 20000
+    t = (np.arange(n) + 0.5) * dt / n
+    sub = [to_step(v_acc=1.0, h_pool=80e-6, accel=a, v=-u0 * (1 - tt / dt), eta=6e-3, dt=dt / n)
+           for tt in t]
+    rate = throw_off([sub])[0]
+    quadrature = rate.sum() * dt / n / 850.0
+    assert exact > 0.0
+    assert exact == pytest.approx(quadrature, rel=2e-4)
+
+
+def test_throw_off_near_tdc_does_not_depend_on_the_crank_step():
+    totals = [throw_off_step(approach_to_tdc(5000.0, step)).sum() for step in (2.0, 1.0, 0.5, 0.1)]
+    assert max(totals) / min(totals) - 1 < 2e-3
+    # the same law evaluated at the step-start speed misses what falls below the
+    # criterion within a coarse step (2 deg: nothing at all)
+    coarse = approach_to_tdc(5000.0, 2.0)
+    assert throw_off(coarse[:, :, :8]).sum() * coarse[0, 0, cs.TI_DT] / 850.0 < 0.5 * totals[0]
+
+
+def test_throw_off_over_a_step_is_capped_and_one_sided():
+    rows = approach_to_tdc(5000.0, 1.0, v_acc=1e-13)
+    out = throw_off_step(rows)[0]
+    assert np.all(out >= 0.0) and np.all(out <= 1e-13 * (1 + 1e-15))
+    assert out.max() == pytest.approx(1e-13, rel=1e-12)     # a tiny pool goes at once
+    base = to_step(v_acc=1e-9, h_pool=80e-6, accel=1.5e4, v=-0.5, eta=6e-3, dt=3e-5)
+    none = throw_off_step([[base[:2] + [0.0] + base[3:] + [0.0],        # no deceleration
+                            base[:2] + [-1.5e4] + base[3:] + [0.0],     # accelerating
+                            base[:3] + [0.5] + base[4:] + [0.6],        # down-stroke
+                            [0.0] + base[1:] + [0.0]]])[0]              # no pool
+    assert np.all(none == 0.0)
+
+
+def test_oil_under_a_converging_edge_is_not_thrown_off():
+    """Thesis ch. 6.6.3: only the oil under the top ring's converging edge is exposed,
+    and it stays. Layers spanning a 3 um gap need u < rho a xi dh h / eta, about
+    1 mm/s at 5000 rpm, so they leave only over the last ~0.03 nm of travel before TDC:
+    less than 1e-7 of a 1e-9 m^3 pool; a 60 um pile of oil would lose a visible part."""
+    thin = throw_off_step(approach_to_tdc(5000.0, 1.0, h_pool=3e-6, v_acc=1e-9)).sum()
+    thick = throw_off_step(approach_to_tdc(5000.0, 1.0, h_pool=60e-6, v_acc=1e-9)).sum()
+    assert 0.0 < thin < 1e-16
+    assert thick > 1e-11
+
 # --- kinetic-theory diffusion (Fuller-Schettler-Giddings) -------------------------
 def test_fuller_diffusivity_against_measured_water_in_air():
     """Measured D(H2O-air) = 0.260 cm^2/s at 298.2 K, 1 atm (Cussler, Diffusion, 3rd ed.,

@@ -204,9 +204,10 @@ class Numerics:
     min_cycles: int = q("1", "cycles always run before convergence is checked", 2, lo=2, hi=100)
     max_cycles: int = q("1", "cycle limit; a case not periodic by then is marked failed", 30,
                         lo=2, hi=1000)
-    max_period: int = q("1", "longest limit cycle accepted as periodic: a case whose last k "
-                        "cycles each repeat the cycle k before (k <= max_period) is converged, "
-                        "its outputs the mean over the k cycles", 6, lo=1, hi=20)
+    max_period: int = q("1", "coupled ring pack: longest limit cycle accepted as periodic: a "
+                        "case whose last k cycles each repeat the cycle k before (k <= "
+                        "max_period) is converged, its outputs the mean over the k cycles (the "
+                        "gas flow alone is checked over one cycle)", 6, lo=1, hi=20)
     max_substeps: int = q("1", "limit of RK4 sub-steps per crank step (stiff groove flows)",
                           20000, lo=1, hi=10**7)
     stability_factor: float = q("1", "RK4 sub-step size as a fraction of the stability limit "

@@ -29,7 +29,8 @@ import numpy as np
 
 
 class CycleWindow:
-    """The last ``k_max`` cycles of every case (index 0 = the newest cycle).
+    """The last cycles of every case in ring buffers (one slot per case and cycle,
+    written in place: no per-cycle shifting of the buffers).
 
     p_trace: the live (B, V, n) interring pressure trace the kernels write each
     cycle; h_log: a function returning the (B, F) log of each face's cycle
@@ -42,45 +43,62 @@ class CycleWindow:
         self.p_trace = p_trace
         self.h_log = h_log
         self.averaged = list(averaged)
-        depth = self.k_max + 1          # the change over k needs cycle n - k
         B = p_trace.shape[0]
-        self._p = np.zeros((depth,) + p_trace.shape)
+        self._case = np.arange(B)
+        self._depth = self.k_max + 1          # the change over k needs cycle n - k
+        self._p = np.zeros((self._depth,) + p_trace.shape) if self.k_max > 1 else None
         self._h = None
-        self._avg = [np.zeros((self.k_max,) + a.shape) for a, _ in self.averaged]
-        # change[j, c, k]: change over k cycles of case c at its (n - j)-th cycle
+        self._avg = [np.zeros((self.k_max,) + a.shape) if self.k_max > 1 else None
+                     for a, _ in self.averaged]
+        # change[slot, c, k]: change over k cycles of case c at the cycle in that slot
         self._change = np.full((self.k_max, B, self.k_max + 1), np.inf)
 
-    def push(self, run_now: np.ndarray, cycles: np.ndarray, change_1: np.ndarray) -> None:
+    def _slot(self, cycles, back, depth):
+        return (cycles - 1 - back) % depth
+
+    def push(self, run_now: np.ndarray, cycles: np.ndarray, change_1: np.ndarray,
+             tol: np.ndarray) -> None:
         """Record the cycle just computed by the cases run_now (their count ``cycles``
-        already includes it); change_1: the kernels' cycle-to-cycle change."""
+        already includes it); change_1: the kernels' cycle-to-cycle change. Changes over
+        k > 1 cycles are computed only where change_1 >= tol (a case periodic over one
+        cycle is done)."""
         sel = np.flatnonzero(run_now)
         if sel.size == 0:
             return
-        self._p[1:, sel] = self._p[:-1, sel]
-        self._p[0, sel] = self.p_trace[sel]
+        n = cycles[sel]
+        cs = self._slot(n, 0, self.k_max)
+        self._change[cs, sel] = np.inf
+        self._change[cs, sel, 1] = change_1[sel]
+        if self.k_max < 2:
+            return
+        ps = self._slot(n, 0, self._depth)
+        self._p[ps, sel] = self.p_trace[sel]
         if self.h_log is not None:
             h = self.h_log()
             if self._h is None:
-                self._h = np.zeros((self._p.shape[0],) + h.shape)
-            self._h[1:, sel] = self._h[:-1, sel]
-            self._h[0, sel] = h[sel]
+                self._h = np.zeros((self._depth,) + h.shape)
+            self._h[ps, sel] = h[sel]
+        avs = self._slot(n, 0, self.k_max)
         for buf, (live, _) in zip(self._avg, self.averaged):
-            buf[1:, sel] = buf[:-1, sel]
-            buf[0, sel] = live[sel]
-        self._change[1:, sel] = self._change[:-1, sel]
-        self._change[0, sel] = np.inf
-        self._change[0, sel, 1] = change_1[sel]
-        peak = np.maximum(np.abs(self._p[0, sel]).max(axis=(1, 2)), 1.0)
+            buf[avs, sel] = live[sel]
+        open_ = sel[change_1[sel] >= tol[sel]]
+        if open_.size == 0:
+            return
+        n = cycles[open_]
+        p_now = self._p[self._slot(n, 0, self._depth), open_]
+        peak = np.maximum(np.abs(p_now).max(axis=(1, 2)), 1.0)
+        h_now = None if self._h is None else self._h[self._slot(n, 0, self._depth), open_]
         for k in range(2, self.k_max + 1):
-            ok = cycles[sel] > k
-            rows = sel[ok]
-            if rows.size == 0:
+            ok = n > k
+            if not ok.any():
                 continue
-            gas = np.abs(self._p[0, rows] - self._p[k, rows]).max(axis=(1, 2)) / peak[ok]
-            if self._h is not None:
-                film = np.abs(np.expm1(self._h[0, rows] - self._h[k, rows])).max(axis=1)
-                gas = np.maximum(gas, film)
-            self._change[0, rows, k] = gas
+            rows, nk = open_[ok], n[ok]
+            back = self._slot(nk, k, self._depth)
+            change = np.abs(p_now[ok] - self._p[back, rows]).max(axis=(1, 2)) / peak[ok]
+            if h_now is not None:
+                change = np.maximum(change, np.abs(np.expm1(h_now[ok] - self._h[back, rows]))
+                                    .max(axis=1))
+            self._change[self._slot(nk, 0, self.k_max), rows, k] = change
 
     def period(self, tol: np.ndarray, cycles: np.ndarray, min_cycles: np.ndarray,
                max_period: np.ndarray) -> np.ndarray:
@@ -90,25 +108,26 @@ class CycleWindow:
         out = np.zeros(B, dtype=np.int64)
         for k in range(1, self.k_max + 1):
             need = np.maximum(min_cycles, 2 * k if k > 1 else 1)
-            ok = (self._change[:k, :, k] < tol[None, :]).all(axis=0)
+            ok = np.ones(B, dtype=bool)
+            for j in range(k):
+                ok &= self._change[self._slot(cycles, j, self.k_max), self._case, k] < tol
             hit = (out == 0) & ok & (cycles >= need) & (k <= max_period)
             out[hit] = k
         return out
 
-    def change(self, k: int) -> np.ndarray:
-        """(B,) change over k cycles at each case's newest cycle (inf: not enough cycles)."""
-        return self._change[0, :, k].copy()
-
-    def average(self, sel: np.ndarray, period: np.ndarray) -> None:
+    def average(self, sel: np.ndarray, period: np.ndarray, cycles: np.ndarray) -> None:
         """Replace the live pressure trace and averaged arrays of the cases sel by their
         mean over each case's last ``period`` cycles."""
         for k in np.unique(period[sel]):
             if k <= 1:
                 continue
             rows = np.flatnonzero(sel & (period == k))
-            self.p_trace[rows] = self._p[:k, rows].mean(axis=0)
+            n = cycles[rows]
+            slots_p = [self._slot(n, j, self._depth) for j in range(k)]
+            self.p_trace[rows] = np.mean([self._p[s, rows] for s in slots_p], axis=0)
+            slots = [self._slot(n, j, self.k_max) for j in range(k)]
             for buf, (live, cols) in zip(self._avg, self.averaged):
-                mean = buf[:k, rows].mean(axis=0)
+                mean = np.mean([buf[s, rows] for s in slots], axis=0)
                 if cols is None:
                     live[rows] = mean
                 else:

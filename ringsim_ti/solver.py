@@ -97,7 +97,9 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     tol = np.array([c.numerics.cycle_tolerance for c in cases])
     min_cycles = np.array([c.numerics.min_cycles for c in cases])
     max_cycles = np.array([c.numerics.max_cycles for c in cases])
-    max_period = np.array([c.numerics.max_period for c in cases])
+    # limit cycles of several cycles come from the ring pack's film jumps; the gas flow
+    # alone (a smooth ODE) is checked over one cycle, which keeps its batches lean
+    max_period = np.array([c.numerics.max_period if coupled else 1 for c in cases])
 
     p_state = np.repeat(batch.scalars[:, CS_P_CRANKCASE:CS_P_CRANKCASE + 1], n_vol, axis=1)
     p_start = p_state.copy()
@@ -161,13 +163,13 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         cycles[run_now] += 1
         history.append(np.where(run_now, change, np.nan))
         failed = run_now & (status != STATUS_OK)
-        window.push(run_now & ~failed, cycles, change)
+        window.push(run_now & ~failed, cycles, change, tol)
         k_found = window.period(tol, cycles, min_cycles, max_period)
         done = run_now & ~failed & (k_found > 0)
         exhausted = run_now & ~failed & ~done & (cycles >= max_cycles)
         converged[done] = 1
         period[done] = k_found[done]
-        window.average(done, period)
+        window.average(done, period, cycles)
         for code, text in ((STATUS_NONFINITE, "diverged: non-finite or non-positive interring "
                             "pressure at crank angle {:.1f} deg"),
                            (STATUS_SUBSTEP_LIMIT, "RK4 sub-step limit numerics.max_substeps "
@@ -186,8 +188,9 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
                     for i in np.flatnonzero(sel)]
         if exhausted.any():
             reason[exhausted] = [f"not periodic after {cycles[i]} cycles (change "
-                                 f"{change[i]:.2e} > cycle_tolerance {tol[i]:.1e}; no limit "
-                                 f"cycle of up to {max_period[i]} cycles)"
+                                 f"{change[i]:.2e} > cycle_tolerance {tol[i]:.1e}"
+                                 + (f"; no limit cycle of up to {max_period[i]} cycles)"
+                                    if max_period[i] > 1 else ")")
                                  for i in np.flatnonzero(exhausted)]
         active[done | failed | exhausted] = 0
         if progress is not None:

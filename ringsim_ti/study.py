@@ -506,21 +506,22 @@ def default_max_memory() -> int:
 
 def case_bytes(case: Case) -> int:
     """Estimated memory of one case in a batch [bytes], float64 times a safety factor:
-    the crank-resolved arrays (volumes + rings + 4 traces), the trace tables, the
-    limit-cycle window (max_period + 1 pressure traces and max_period of the two flows,
-    ringsim_ti.periodic) and, for the coupled ring pack, the face traces (1 +
-    max_period of them) and the per-ring result traces."""
+    the crank-resolved arrays (volumes + rings + 4 traces) and the trace tables; for the
+    coupled ring pack also the face traces, the per-ring result traces and the
+    limit-cycle window (ringsim_ti.periodic: max_period + 1 pressure traces, max_period
+    copies of the two flows and of the face traces)."""
     from .kernels.ring_pack import N_TRACE
     from .traces import TABLE_POINTS
 
     n_crank = int(round(720.0 / case.numerics.crank_step))
     n_rings = len(case.rings)
     n_volumes = 2 * (n_rings - 1) - 1
-    k = case.numerics.max_period
-    rows = (n_volumes + n_rings + 4) + (k + 1) * n_volumes + 2 * k
+    rows = n_volumes + n_rings + 4
     if case.numerics.physics == "ring_pack":
+        k = case.numerics.max_period
         n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
-        rows += (1 + k) * n_faces * N_TRACE + 10 * n_rings
+        rows += ((1 + k) * n_faces * N_TRACE + 10 * n_rings
+                 + (k + 1) * n_volumes + 2 * k)
     return int(BYTES_SAFETY * 8 * (rows * n_crank + 2 * TABLE_POINTS))
 
 

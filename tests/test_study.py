@@ -2,6 +2,7 @@
 bad study files, grid designs, chunking, post-processing scripts."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -237,9 +238,14 @@ def test_chunk_size_from_memory_budget(base):
 
     c = resolve_cases(base)[0]
     per = case_bytes(c)
-    # (3 volumes + 3 rings + 4 traces + the limit-cycle window of max_period = 6: 7 x 3
-    # pressure traces and 6 x 2 flows) x 720 steps + 2 tables x 1440, float64, x 4
-    assert per == 4 * 8 * ((10 + 21 + 12) * 720 + 2 * 1440)
+    # gas flow alone: (3 volumes + 3 rings + 4 traces) x 720 steps + 2 tables x 1440,
+    # float64, x 4
+    assert per == 4 * 8 * (10 * 720 + 2 * 1440)
+    # the coupled ring pack adds 4 faces x 16 traces, 10 x 3 ring traces and the
+    # limit-cycle window of max_period = 6: 6 more face traces, 7 x 3 pressures, 6 x 2 flows
+    coupled = dataclasses.replace(c, numerics=dataclasses.replace(c.numerics,
+                                                                  physics="ring_pack"))
+    assert case_bytes(coupled) == 4 * 8 * ((10 + 7 * 4 * 16 + 30 + 21 + 12) * 720 + 2 * 1440)
     assert chunk_samples_for(10 * per, per, 1, 100) == 10
     assert chunk_samples_for(10 * per, per, 2, 100) == 5
     assert chunk_samples_for(1, per, 1, 100) == 1
@@ -423,11 +429,11 @@ def test_max_memory_sets_the_chunk_size(base, tmp_path, capsys):
 
     path = write_study(tmp_path, base, LHS)
     out = tmp_path / "mem.h5"
-    assert study_main([str(path), "-o", str(out), "-q", "--max-memory", "4MB"]) == 0
+    assert study_main([str(path), "-o", str(out), "-q", "--max-memory", "1MB"]) == 0
     capsys.readouterr()
     per = case_bytes(resolve_cases(base)[0])
     with h5py.File(out) as f:
-        assert f.attrs["chunk_samples"] == 4 * 10 ** 6 // per == 3
+        assert f.attrs["chunk_samples"] == 10 ** 6 // per == 3
         assert len(f["chunk_done"]) == 2
 
 

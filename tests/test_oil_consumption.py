@@ -60,13 +60,18 @@ def test_throw_off_leaves_the_pool_only_on_the_upstroke(pack):
     throw = lube.face_trace[:, 0, rp.TR_THROW]
     assert np.all(throw >= 0.0)
     assert np.all(throw[(motion[:, :, 1] >= 0) | (motion[:, :, 2] <= 0)] == 0.0)
+    np.testing.assert_allclose(oil_area_per_cycle(cases, throw),
+                               lube.oil_totals[:, rp.LT_OIL_THROWN], rtol=1e-9, atol=1e-30)
+
+
+def oil_area_per_cycle(cases, mdot):
+    """(B, n) kg/s of one cylinder, 1-deg steps -> oil per unit circumference and
+    cycle [m^2], the unit of the ring pack's oil totals."""
     speed = np.array([c.operating.speed for c in cases])
     dt = np.pi / 180.0 / (speed * np.pi / 30.0)
     rho = np.array([c.oil.density for c in cases])
     circ = np.pi * np.array([c.engine.bore for c in cases])
-    np.testing.assert_allclose(throw.sum(axis=1) * dt / (rho * circ),
-                               lube.oil_totals[:, rp.LT_OIL_THROWN], rtol=1e-9, atol=1e-30)
-
+    return mdot.sum(axis=1) * dt / (rho * circ)
 
 
 def test_oil_left_above_the_top_ring_is_its_pool_at_each_tdc(pack):
@@ -82,13 +87,10 @@ def test_oil_left_above_the_top_ring_is_its_pool_at_each_tdc(pack):
     steps = np.flatnonzero(m.any(axis=0))
     assert np.all(np.min(np.abs(gas.crank_angle[steps][:, None] - [0.0, 360.0, 720.0]),
                          axis=1) <= 1.0)
-    speed = np.array([c.operating.speed for c in cases])
-    dt = np.pi / 180.0 / (speed * np.pi / 30.0)
-    rho = np.array([c.oil.density for c in cases])
-    circ = np.pi * np.array([c.engine.bore for c in cases])
-    np.testing.assert_allclose(m.sum(axis=1) * dt / (rho * circ),
+    np.testing.assert_allclose(oil_area_per_cycle(cases, m),
                                lube.oil_totals[:, rp.LT_OIL_TOP_LAND], rtol=1e-12, atol=1e-30)
     np.testing.assert_allclose(oc.loc_top_land, m.mean(axis=1) * 3 * 3.6e6, rtol=1e-12)
+
 
 def test_no_oil_no_reverse_flow_no_vapour_pressure_give_zero(pack):
     cases, gas, lube = pack

@@ -424,6 +424,26 @@ def test_throw_off_near_tdc_does_not_depend_on_the_crank_step():
     assert throw_off(coarse[:, :, :8]).sum() * coarse[0, 0, cs.TI_DT] / 850.0 < 0.5 * totals[0]
 
 
+def test_throw_off_over_the_approach_to_tdc_rises_with_engine_speed():
+    """Same pool (60 um layers, below the cap), last 20 deg of the up-stroke: the
+    deceleration a grows with the square of the speed; a layer leaves below the speed
+    u_i ~ a, over the travel u_i^2 / (2 a) ~ a, so the volume grows ~ a."""
+    speeds = [1500.0, 2500.0, 3500.0, 4500.0, 5500.0, 6500.0]
+    thrown = np.array([throw_off_step(approach_to_tdc(n, 1.0, h_pool=60e-6, v_acc=1e-6)).sum()
+                       for n in speeds])
+    assert thrown[0] > 0.0 and np.all(np.diff(thrown) > 0.0)
+    assert thrown[-1] < 1e-6                                  # the physics, not the cap
+
+
+def test_throw_off_over_a_step_batch_equals_single():
+    rows = np.concatenate([approach_to_tdc(n, 1.0, h_pool=h) for n, h in
+                           ((2500.0, 40e-6), (4000.0, 70e-6), (5000.0, 90e-6))])
+    batch = throw_off_step(rows)
+    for k in range(rows.shape[0]):
+        np.testing.assert_allclose(batch[k], throw_off_step(rows[k:k + 1])[0], rtol=1e-12,
+                                   atol=0.0)
+
+
 def test_throw_off_over_a_step_is_capped_and_one_sided():
     rows = approach_to_tdc(5000.0, 1.0, v_acc=1e-13)
     out = throw_off_step(rows)[0]

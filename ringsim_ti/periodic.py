@@ -4,7 +4,7 @@ The coupled ring pack does not always settle to a cycle that repeats itself.
 A starved ring near a dead centre can land on one of two film equilibria, and
 the oil it leaves there decides what it meets next time. The pack then repeats
 every 2, 3 or more cycles, often to 1e-9 (measured on the EA111 full-load
-points: periods 2, 3, 4 and 5). Eq. 106 on consecutive cycles never passes for
+points: periods 2 to 6). Eq. 106 on consecutive cycles never passes for
 such a case, yet its state is periodic.
 
 A case is periodic with period k when each of its last k cycles repeats the

@@ -23,9 +23,23 @@ def _add_case_args(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_check(args) -> int:
-    from .case import resolve_cases
+    from .case import read_toml, resolve_cases
+    from .errors import InputError
     from .results import resolved_toml
 
+    if "base" in read_toml(args.case):
+        # a study file (it names its base case file): validate it and its base
+        from .study import load_study
+
+        if args.sets:
+            raise InputError("--set", "--set", args.sets[0], "not for a study file",
+                             "vary fields in the study's [parameters] or set them in its "
+                             "base case file")
+        study = load_study(args.case)
+        print(f"# {args.case}: study of {study.n_samples} sample(s) x "
+              f"{len(study.operating_points)} point(s) of {study.base.name} "
+              f"({study.kind}), all valid; parameters: {', '.join(study.paths)}")
+        return 0
     cases = resolve_cases(args.case, args.sets)
     print(f"# {args.case}: {len(cases)} case(s), all valid")
     print(resolved_toml(cases))
@@ -103,7 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("check", help="validate a case file and print the resolved cases")
+    p = sub.add_parser("check", help="validate a case file and print the resolved cases "
+                                     "(or validate a study file and its base case file)")
     _add_case_args(p)
     p.set_defaults(func=cmd_check)
 

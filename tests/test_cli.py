@@ -39,6 +39,22 @@ def test_check_prints_resolved_case(capsys):
     assert 'name = "0W30"' in out
 
 
+
+def test_check_validates_a_study_file_and_its_base(capsys, tmp_path):
+    study = EA111.parent / "tolerance_study.toml"
+    code, out, err = _run_cli(capsys, ["check", str(study)])
+    assert code == 0, err
+    assert "study of 256 sample(s) x 1 point(s) of engine_map.toml" in out
+    assert "all valid" in out and "rings.CR.end_gap" in out
+    # a typo in the study file, and --set (which a study does not take), are input errors
+    bad = tmp_path / "bad_study.toml"
+    bad.write_text(study.read_text().replace("[design]", "[desing]"), encoding="utf-8")
+    (tmp_path / "engine_map.toml").write_text(EA111.read_text(), encoding="utf-8")
+    (tmp_path / "traces").symlink_to(EA111.parent / "traces")
+    _assert_input_error(capsys, ["check", str(bad)], "bad_study.toml", "desing", "unknown key")
+    _assert_input_error(capsys, ["check", str(study), "--set", "oil=0W20"], "--set",
+                        "not for a study file")
+
 def test_missing_case_file(capsys, tmp_path):
     out = tmp_path / "o.h5"
     _assert_input_error(capsys, ["run", str(tmp_path / "none.toml"), "-o", str(out)],

@@ -30,6 +30,7 @@ class LubeResult:
     ring_names: list[str]
     face_names: list[str]
     moft: np.ndarray              # (B, R, n) m
+    moft_min: np.ndarray          # (B, R) m, smallest film of the cycle (of any cycle of a limit cycle)
     f_friction_hd: np.ndarray     # (B, R, n) N, along the piston axis (+ towards the crank)
     f_friction_ct: np.ndarray     # (B, R, n) N
     f_hd: np.ndarray              # (B, R, n) N radial
@@ -77,7 +78,10 @@ def piston_motion(cases: list[Case], crank_deg: np.ndarray) -> np.ndarray:
     return out
 
 
-def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank) -> LubeResult:
+def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank,
+                            h_lowest=None) -> LubeResult:
+    """Per-ring results from the face traces; h_lowest (B, F, n): each face's lowest film
+    over a limit cycle's cycles (default: the trace's own)."""
     names = cases[0].ring_names
     R = len(names)
     B, F, _, n = face_trace.shape
@@ -93,6 +97,10 @@ def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank) -> Lube
     moft = np.full((B, R, n), np.inf)
     for f in range(F):
         moft[:, ring_of[f]] = np.minimum(moft[:, ring_of[f]], face_trace[:, f, rp.TR_HMIN])
+    lowest = face_trace[:, :, rp.TR_HMIN] if h_lowest is None else h_lowest
+    moft_min = np.full((B, R), np.inf)
+    for f in range(F):
+        moft_min[:, ring_of[f]] = np.minimum(moft_min[:, ring_of[f]], lowest[:, f].min(axis=1))
     first = np.array([int(np.flatnonzero(ring_of == r)[0]) for r in range(R)])
     last = np.array([int(np.flatnonzero(ring_of == r)[-1]) for r in range(R)])
     v = piston_velocity(cases, crank)                                    # (B, n)
@@ -111,7 +119,7 @@ def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank) -> Lube
     iters = face_trace[:, :, rp.TR_ITER]
     sweeps = face_trace[:, :, rp.TR_SWEEPS]
     return LubeResult(
-        ring_names=names, face_names=lube.face_names, moft=moft,
+        ring_names=names, face_names=lube.face_names, moft=moft, moft_min=moft_min,
         f_friction_hd=f_fr_hd, f_friction_ct=f_fr_ct,
         f_hd=ring_sum(rp.TR_WHD), f_ct=ring_sum(rp.TR_WCT),
         f_gas=ring_sum(rp.TR_WBACK) - ring_sum(rp.TR_WGAS_FACE),

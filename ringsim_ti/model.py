@@ -53,8 +53,9 @@ class ModelResult:
                 out[f"fmep_hd_{ring}"] = (lu.fmep_hd[:, i], "Pa", f"{ring} hydrodynamic fmep")
                 out[f"fmep_ct_{ring}"] = (lu.fmep_ct[:, i], "Pa", f"{ring} asperity fmep")
                 out[f"fmep_{ring}"] = (lu.fmep[:, i], "Pa", f"{ring} fmep")
-                out[f"moft_min_{ring}"] = (lu.moft[:, i].min(axis=1), "m",
-                                           f"{ring} smallest minimum film")
+                out[f"moft_min_{ring}"] = (lu.moft_min[:, i], "m",
+                                           f"{ring} smallest minimum film (of any cycle of "
+                                           f"a limit cycle)")
             out["fmep_hd"] = (lu.fmep_hd.sum(axis=1), "Pa", "ring pack hydrodynamic fmep")
             out["fmep_ct"] = (lu.fmep_ct.sum(axis=1), "Pa", "ring pack asperity fmep")
             out["fmep"] = (lu.fmep.sum(axis=1), "Pa", "ring pack fmep")

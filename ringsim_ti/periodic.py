@@ -115,9 +115,12 @@ class CycleWindow:
             out[hit] = k
         return out
 
-    def average(self, sel: np.ndarray, period: np.ndarray, cycles: np.ndarray) -> None:
+    def average(self, sel: np.ndarray, period: np.ndarray, cycles: np.ndarray,
+                minima=()) -> None:
         """Replace the live pressure trace and averaged arrays of the cases sel by their
-        mean over each case's last ``period`` cycles."""
+        mean over each case's last ``period`` cycles. minima: (position in ``averaged``,
+        column on axis 2, out) triples; out[rows] gets that column's elementwise minimum
+        over the period (the lowest film of any of its cycles, which the mean hides)."""
         for k in np.unique(period[sel]):
             if k <= 1:
                 continue
@@ -126,6 +129,9 @@ class CycleWindow:
             slots_p = [self._slot(n, j, self._depth) for j in range(k)]
             self.p_trace[rows] = np.mean([self._p[s, rows] for s in slots_p], axis=0)
             slots = [self._slot(n, j, self.k_max) for j in range(k)]
+            for which, col, out in minima:
+                buf = self._avg[which]
+                out[rows] = np.min([buf[s, rows][:, :, col] for s in slots], axis=0)
             for buf, (live, cols) in zip(self._avg, self.averaged):
                 mean = np.mean([buf[s, rows] for s in slots], axis=0)
                 if cols is None:

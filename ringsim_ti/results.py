@@ -98,6 +98,9 @@ def lube_variables(lube) -> dict:
     rc = ("case", "ring", "crank_angle")
     return {
         "moft": Variable(rc, lube.moft, "m", "minimum oil film thickness"),
+        "moft_min": Variable(("case", "ring"), lube.moft_min, "m", "smallest minimum oil film "
+                             "of the cycle (of any cycle of a limit cycle, whose moft trace is "
+                             "the period mean)"),
         "f_friction_hd": Variable(rc, lube.f_friction_hd, "N", "viscous friction force on "
                                   "the ring along the piston axis (+ towards the crank)"),
         "f_friction_ct": Variable(rc, lube.f_friction_ct, "N", "asperity friction force on "

@@ -135,8 +135,12 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     # limit cycles of k > 1 cycles (ringsim_ti.periodic): what is averaged over the period
     averaged = [(mdot_bb, None), (mdot_back, None), (totals, [CT_MASS_IN, CT_MASS_OUT])]
     h_log = None
+    minima = []
     if coupled:
         oil_totals = list(range(rp.LT_OIL_SUPPLIED, rp.N_LUBE_TOTALS))
+        # the lowest film of a limit cycle's k cycles, step by step (the mean hides it)
+        h_lowest = np.zeros((B, F, n_steps))
+        minima = [(len(averaged), rp.TR_HMIN, h_lowest)]
         averaged += [(face_trace, None), (lube_totals, oil_totals)]
 
         def h_log():
@@ -169,7 +173,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         exhausted = run_now & ~failed & ~done & (cycles >= max_cycles)
         converged[done] = 1
         period[done] = k_found[done]
-        window.average(done, period, cycles)
+        window.average(done, period, cycles, minima)
         for code, text in ((STATUS_NONFINITE, "diverged: non-finite or non-positive interring "
                             "pressure at crank angle {:.1f} deg"),
                            (STATUS_SUBSTEP_LIMIT, "RK4 sub-step limit numerics.max_substeps "
@@ -216,7 +220,10 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     if coupled:
         from .friction import lube_result_from_traces
 
-        lube_result = lube_result_from_traces(cases, lube, face_trace, lube_totals, crank)
+        one = period <= 1
+        h_lowest[one] = face_trace[one][:, :, rp.TR_HMIN]
+        lube_result = lube_result_from_traces(cases, lube, face_trace, lube_totals, crank,
+                                              h_lowest)
     return gas, lube_result
 
 

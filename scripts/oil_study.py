@@ -72,7 +72,7 @@ def main() -> int:
             pack = lu.fmep[i].sum() / 1e3
             m = lu.moft[i, 0]
             print(f"{n:>11} {cols} {pack:7.2f} {pack / ENGINE_FMEP[n]:6.1%} "
-                  f"{m.min() * 1e6:5.2f}-{m.max() * 1e6:5.2f}   {gas.status[i]}"
+                  f"{lu.moft_min[i, 0] * 1e6:5.2f}-{m.max() * 1e6:5.2f}   {gas.status[i]}"
                   + (f" (period {gas.period[i]})" if gas.period[i] > 1 else ""))
     hd = lu.fmep_hd.sum(axis=1).reshape(len(variants), 6) / 1e3
     ct = lu.fmep_ct.sum(axis=1).reshape(len(variants), 6) / 1e3

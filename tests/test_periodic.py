@@ -132,3 +132,6 @@ def test_a_period_two_ring_pack_reports_the_mean_of_its_two_cycles():
     np.testing.assert_allclose(gas.p_interring[0], g2.p_interring.mean(axis=0), rtol=1e-12)
     np.testing.assert_allclose(lube.face_trace[0], l2.face_trace.mean(axis=0), rtol=1e-12,
                                atol=1e-300)
+    # the smallest film is that of the worse cycle, not of the mean trace
+    np.testing.assert_array_equal(lube.moft_min[0], l2.moft_min.min(axis=0))
+    assert np.all(lube.moft_min[0] <= lube.moft[0].min(axis=1))

@@ -94,13 +94,13 @@ def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank,
     def ring_sum(col):
         return np.einsum("rf,bfn->brn", S, face_trace[:, :, col, :] * circ)
 
-    moft = np.full((B, R, n), np.inf)
-    for f in range(F):
-        moft[:, ring_of[f]] = np.minimum(moft[:, ring_of[f]], face_trace[:, f, rp.TR_HMIN])
     lowest = face_trace[:, :, rp.TR_HMIN] if h_lowest is None else h_lowest
+    moft = np.full((B, R, n), np.inf)
     moft_min = np.full((B, R), np.inf)
-    for f in range(F):
-        moft_min[:, ring_of[f]] = np.minimum(moft_min[:, ring_of[f]], lowest[:, f].min(axis=1))
+    for f in range(F):     # a ring's film is the smaller of its faces' (rails)
+        r = ring_of[f]
+        moft[:, r] = np.minimum(moft[:, r], face_trace[:, f, rp.TR_HMIN])
+        moft_min[:, r] = np.minimum(moft_min[:, r], lowest[:, f].min(axis=1))
     first = np.array([int(np.flatnonzero(ring_of == r)[0]) for r in range(R)])
     last = np.array([int(np.flatnonzero(ring_of == r)[-1]) for r in range(R)])
     v = piston_velocity(cases, crank)                                    # (B, n)

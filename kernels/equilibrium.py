@@ -43,7 +43,7 @@ import taichi as ti
 from . import contact as ct
 from .reynolds import (O_FHD, O_SWEEPS, O_WHD, O_XIN, O_XOUT, P_B, P_BETA, P_DENS, P_DHDT,
                        P_DT, P_EPRIME, P_GASFACE, P_HPREV, P_MUCT, P_PLEFT, P_PRIGHT, P_SIGS,
-                       P_U, face_profile, film_forces)
+                       P_U, face_profile, film_forces, film_shear)
 
 
 @ti.func
@@ -117,7 +117,7 @@ def face_forces(c, hmin, par: ti.template(), prof: ti.template(), tab: ti.templa
 
     Solves the film (warm start from p[c, :]) and writes out[c, O_*].
     """
-    w_hd = film_forces(c, hmin, par, prof, p, wk, out, tol, max_sweeps, omega, check_every)
+    w_hd = film_forces(c, hmin, par, prof, p, wk, out, tol, max_sweeps, omega, check_every, 1)
     return w_hd + contact_load(c, hmin, p.shape[1], par, prof, tab)
 
 
@@ -165,7 +165,9 @@ def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template()
         if par[c, P_DT] > 0.0:
             # squeeze velocity of this trial gap against the previous crank step
             par[c, P_DHDT] = (ti.exp(x) - par[c, P_HPREV]) / par[c, P_DT]
-        w_hd = film_forces(c, ti.exp(x), par, prof, p, wk, out, tol, max_sweeps, omega, check_every)
+        # friction only at the converged gap, after the loop
+        w_hd = film_forces(c, ti.exp(x), par, prof, p, wk, out, tol, max_sweeps, omega,
+                           check_every, 0)
         w_ct = contact_load(c, ti.exp(x), p.shape[1], par, prof, tab)
         w_gas = 0.0
         if par[c, P_GASFACE] > 0.5:
@@ -240,6 +242,7 @@ def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template()
             stage = 0
     w_ct = w_ct_u
     hmin = ti.exp(u)
+    film_shear(c, hmin, par, prof, p, out)
     sgn = 1.0
     if par[c, P_U] < 0.0:
         sgn = -1.0

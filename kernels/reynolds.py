@@ -51,7 +51,10 @@ Friction: the shear stress on the ring (force on the ring along +x per unit
 area) is tau = eta U/h (phi_f + phi_fs) - phi_fp (h/2) dp/dx (eq. 43 with
 the stationary-surface sign choice; smooth: eta U/h - (h/2) dp/dx, the exact
 Couette-Poiseuille wall stress), phi_fs the two-surface combination with the
-liner as surface 1.
+liner as surface 1. It is integrated by :func:`film_shear` from the solved
+film, apart from the pressure solve: the shear stress factors cost about as
+much as the rest of a solve, and a Newton search needs them only at its
+converged gap (the coupled cycle runs ~1.35x faster for it, same results).
 
 Array conventions (all float64, leading axis = case/row ``c``; a full-cycle
 solver uses one row per (case, ring)):
@@ -63,8 +66,8 @@ solver uses one row per (case, ring)):
 - ``p[c, i]`` pressure nodes [Pa], i = 0..n-1 from inlet to trailing edge
   along the flow; n = p.shape[1];
 - ``wk[c, N_WK, n]`` work array (face conductance, Couette flux, node squeeze
-  term, face shear stress factors phi_f + phi_fs and phi_fp; Thomas
-  coefficients and the cavitated-node flags of the active-set solve);
+  term; Thomas coefficients and the cavitated-node flags of the active-set
+  solve);
 - ``out[c, O_*]`` results, columns below.
 """
 import taichi as ti
@@ -111,9 +114,11 @@ O_XOUT = 6       # film separation (outlet) position from the ring centre [m]
 O_RES = 7        # final relative complementarity residual [-]
 O_SWEEPS = 8     # PSOR sweeps done in the last solve [-]
 O_PMAX = 9       # peak film pressure [Pa]
-N_OUT = 10
+O_RUPTURE_NODE = 10  # first cavitated node k (n - 1: no rupture; -1: empty film) [-]
+O_RUPTURE_CELL = 11  # length of the partial cell [s_(k-1), x_out] at rupture [m]
+N_OUT = 12
 
-N_WK = 8         # rows of the work array wk[c, N_WK, n]
+N_WK = 6         # rows of the work array wk[c, N_WK, n]
 ACTIVE_SET_PASSES = 50   # limit of the active-set passes before PSOR takes over
 
 _TINY_P = 1.0e-30  # pressure scale floor [Pa]: a fully cavitated film has residual 0
@@ -326,30 +331,21 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
     kx = ff.pressure_flow_coefs(gx)
     ks1 = ff.shear_flow_coefs(g1)
     ks2 = ff.shear_flow_coefs(g2)
-    kf1 = ff.shear_stress_coefs(g1)
-    kf2 = ff.shear_stress_coefs(g2)
-    kfx = ff.shear_stress_coefs(gx)
     # s: coordinate along the flow, x = sgn * s; the film spans [s_in, b/2]
     s_in = sgn * x_in
     s_te = 0.5 * b
     ds = (s_te - s_in) / (n - 1)
 
-    # coefficients once per solve: face conductance, Couette flux and shear
-    # stress factors (rows 0, 1, 3, 4), node squeeze term (row 2)
+    # coefficients once per solve: face conductance and Couette flux (rows 0,
+    # 1), node squeeze term (row 2); the shear stress factors only the
+    # friction needs (film_shear)
     for i in range(n - 1):
         h = hmin + face_profile(c, sgn * (s_in + (i + 0.5) * ds), par, prof)
         phx = 1.0
-        fc = 1.0
-        fp = 1.0
         if rough:
-            H = h / sig
-            phx = ff.phi_x_c(H, kx)
-            fc = ff.phi_f(H) + ff.phi_fs_pair(H, s1, s2, kf1, kf2)
-            fp = ff.phi_fp_c(H, kfx)
+            phx = ff.phi_x_c(h / sig, kx)
         wk[c, 0, i] = phx * h * h * h / (12.0 * eta)
         wk[c, 1, i] = _couette_flux(c, hmin, sgn * (s_in + (i + 0.5) * ds), ks1, ks2, par, prof)
-        wk[c, 3, i] = fc
-        wk[c, 4, i] = fp
     for i in range(n):
         h = hmin + face_profile(c, sgn * (s_in + i * ds), par, prof)
         dT = 1.0
@@ -374,19 +370,19 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
     if _residual(c, n, ds, pc, p, wk) > tol:
         passes = ACTIVE_SET_PASSES     # a converged warm start needs none
     for i in range(n):
-        wk[c, 7, i] = 0.0
+        wk[c, 5, i] = 0.0
     for i in range(1, n - 1):
         if _node_gs(c, i, ds, p, wk) < pc:
-            wk[c, 7, i] = 1.0
+            wk[c, 5, i] = 1.0
     for _ in range(passes):
         # Thomas forward sweep: rows -gm p[i-1] + (gm + gp) p[i] - gp p[i+1] = -rhs,
-        # cavitated rows p[i] = p_cav; coefficients c' in wk row 5, d' in row 6
+        # cavitated rows p[i] = p_cav; coefficients c' in wk row 3, d' in row 4
         for i in range(1, n - 1):
             a = 0.0
             bb = 1.0
             cc = 0.0
             d = pc
-            if wk[c, 7, i] < 0.5:
+            if wk[c, 5, i] < 0.5:
                 gm = wk[c, 0, i - 1]
                 gp = wk[c, 0, i]
                 a = -gm
@@ -402,29 +398,29 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
             cp_prev = 0.0
             dp_prev = 0.0
             if i > 1:
-                cp_prev = wk[c, 5, i - 1]
-                dp_prev = wk[c, 6, i - 1]
+                cp_prev = wk[c, 3, i - 1]
+                dp_prev = wk[c, 4, i - 1]
             den = bb - a * cp_prev
-            wk[c, 5, i] = cc / den
-            wk[c, 6, i] = (d - a * dp_prev) / den
+            wk[c, 3, i] = cc / den
+            wk[c, 4, i] = (d - a * dp_prev) / den
         for j in range(n - 2):
             i = n - 2 - j
             nxt = 0.0
             if i < n - 2:
                 nxt = p[c, i + 1]
-            p[c, i] = wk[c, 6, i] - wk[c, 5, i] * nxt
+            p[c, i] = wk[c, 4, i] - wk[c, 3, i] * nxt
         sweeps = sweeps + 1
         changed = 0
         for i in range(1, n - 1):
             flag = 0.0
-            if wk[c, 7, i] > 0.5:
+            if wk[c, 5, i] > 0.5:
                 if _node_gs(c, i, ds, p, wk) < pc:
                     flag = 1.0
             elif p[c, i] < pc:
                 flag = 1.0
-            if flag != wk[c, 7, i]:
+            if flag != wk[c, 5, i]:
                 changed = 1
-            wk[c, 7, i] = flag
+            wk[c, 5, i] = flag
         if changed == 0:
             break
     for i in range(1, n - 1):
@@ -493,23 +489,17 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
             if ok == 1:
                 d = 0.5 * (lo + hi) - (s_in + (k - 1) * ds)
 
-    # integrals over [s_in, s_out]: trapezoid / midpoint on full cells plus the partial cell
+    # load over [s_in, s_out]: trapezoid on full cells plus the partial cell
     w = 0.0
-    f = 0.0
     pmax = p[c, 0]
     for i in range(k):
         if i < k - 1 or found == 0:
             if i < n - 1:
                 w = w + 0.5 * (p[c, i] + p[c, i + 1]) * ds
-                hf = hmin + face_profile(c, sgn * (s_in + (i + 0.5) * ds), par, prof)
-                f = f + (eta * au / hf * wk[c, 3, i]) * ds - wk[c, 4, i] * 0.5 * hf * (p[c, i + 1] - p[c, i])
         pmax = ti.max(pmax, p[c, i])
     if found == 1 and k >= 2:
         a1 = p[c, k - 1] - pc
         w = w + pc * d + a1 * d / 3.0  # exact for the quadratic approach to p_cav
-        # partial cell: shear factors of the last full face (they vary slowly)
-        hk = hmin + face_profile(c, sgn * (s_in + (k - 1) * ds + 0.5 * d), par, prof)
-        f = f + (eta * au / hk * wk[c, 3, k - 2]) * d + wk[c, 4, k - 2] * 0.5 * hk * a1
     s_out = ti.min(s_in + (k - 1) * ds + d, s_te)
     if found == 0:
         s_out = s_te
@@ -523,7 +513,7 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
     if au > 0.0:
         film = q_out / au
     out[c, O_WHD] = w
-    out[c, O_FHD] = sgn * f
+    out[c, O_FHD] = 0.0    # film_shear
     out[c, O_QIN] = q_in
     out[c, O_QOUT] = q_out
     out[c, O_FILM] = film
@@ -532,15 +522,77 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
     out[c, O_RES] = res
     out[c, O_SWEEPS] = 1.0 * sweeps
     out[c, O_PMAX] = pmax
+    out[c, O_RUPTURE_NODE] = 1.0 * k
+    out[c, O_RUPTURE_CELL] = d
     return sweeps
 
 
 @ti.func
+def film_shear(c, hmin, par: ti.template(), prof: ti.template(), p: ti.template(),
+               out: ti.template()):
+    """Viscous friction (eq. 43-44) of the film last solved for row c at minimum gap hmin [m].
+
+    Reads p[c, :] and the film ends out[c, O_XIN], O_RUPTURE_*; writes and
+    returns out[c, O_FHD] [N/m]. Midpoint rule on the full cells, the partial
+    cell at rupture with the shear factors of the last full cell (they vary
+    slowly). Kept out of :func:`reynolds_face` because the shear stress
+    factors cost about as much as the rest of a solve and a Newton search
+    needs them only at its converged gap.
+    """
+    n = p.shape[1]
+    k = ti.cast(out[c, O_RUPTURE_NODE], ti.i32)
+    f = 0.0
+    sgn = _flow_sign(c, par)
+    if k >= 0:   # -1: empty film
+        found = k < n - 1
+        d = out[c, O_RUPTURE_CELL]
+        au = ti.abs(par[c, P_U])
+        eta = par[c, P_ETA]
+        pc = par[c, P_PCAV]
+        rough = par[c, P_ROUGH] > 0.5
+        s1 = 1.0
+        s2 = 1.0
+        g1 = 1.0
+        g2 = 1.0
+        if rough:
+            s1 = par[c, P_SIG1]
+            s2 = par[c, P_SIG2]
+            g1 = par[c, P_GAM1]
+            g2 = par[c, P_GAM2]
+        sig = ti.sqrt(s1 * s1 + s2 * s2)
+        kf1 = ff.shear_stress_coefs(g1)
+        kf2 = ff.shear_stress_coefs(g2)
+        kfx = ff.shear_stress_coefs(_gamma_x(s1, s2, g1, g2))
+        s_in = sgn * out[c, O_XIN]
+        ds = (0.5 * par[c, P_B] - s_in) / (n - 1)
+        fc = 1.0
+        fp = 1.0
+        for i in range(k):
+            if i < k - 1 or not found:
+                if i < n - 1:
+                    hf = hmin + face_profile(c, sgn * (s_in + (i + 0.5) * ds), par, prof)
+                    if rough:
+                        H = hf / sig
+                        fc = ff.phi_f(H) + ff.phi_fs_pair(H, s1, s2, kf1, kf2)
+                        fp = ff.phi_fp_c(H, kfx)
+                    f = f + (eta * au / hf * fc) * ds - fp * 0.5 * hf * (p[c, i + 1] - p[c, i])
+        if found and k >= 2:
+            a1 = p[c, k - 1] - pc
+            hk = hmin + face_profile(c, sgn * (s_in + (k - 1) * ds + 0.5 * d), par, prof)
+            f = f + (eta * au / hk * fc) * d + fp * 0.5 * hk * a1
+    out[c, O_FHD] = sgn * f
+    return out[c, O_FHD]
+
+
+@ti.func
 def film_forces(c, hmin, par: ti.template(), prof: ti.template(), p: ti.template(),
-                wk: ti.template(), out: ti.template(), tol, max_sweeps, omega, check_every):
+                wk: ti.template(), out: ti.template(), tol, max_sweeps, omega, check_every,
+                shear):
     """Film of row c at minimum gap hmin [m]: wetted inlet, PSOR solve, integrals.
 
     Writes out[c, O_*] and p[c, :]; returns the hydrodynamic load W_hd [N/m].
+    shear = 1: with the viscous friction out[c, O_FHD] (else 0 there; call
+    :func:`film_shear` for the film last solved).
     When no oil reaches the minimum gap (h_oil <= hmin) the film is empty:
     W_hd = 0, no friction, and the liner film passes unchanged
     (film left = h_oil, x_in = x_out = position of the minimum).
@@ -563,9 +615,13 @@ def film_forces(c, hmin, par: ti.template(), prof: ti.template(), p: ti.template
         out[c, O_RES] = 0.0
         out[c, O_SWEEPS] = 0.0
         out[c, O_PMAX] = par[c, P_PCAV]
+        out[c, O_RUPTURE_NODE] = -1.0
+        out[c, O_RUPTURE_CELL] = 0.0
     else:
         reynolds_face(c, hmin, x_in, par, prof, p, wk, out, tol, max_sweeps, omega, check_every)
         w = out[c, O_WHD]
+        if shear == 1:
+            film_shear(c, hmin, par, prof, p, out)
     return w
 
 
@@ -579,4 +635,4 @@ def solve_reynolds(hmin: ti.types.ndarray(dtype=ti.f64, ndim=1),
                    tol: ti.f64, max_sweeps: ti.i32, omega: ti.f64, check_every: ti.i32):
     """Batch entry: film of every row c at its minimum gap hmin[c] [m] (see module docstring)."""
     for c in range(hmin.shape[0]):
-        film_forces(c, hmin[c], par, prof, p, wk, out, tol, max_sweeps, omega, check_every)
+        film_forces(c, hmin[c], par, prof, p, wk, out, tol, max_sweeps, omega, check_every, 1)

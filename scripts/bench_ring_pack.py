@@ -5,7 +5,7 @@ points (coupled ring pack, 5W40) as one batch, after a warm-up run that
 compiles the kernels, and prints wall time, case-cycles per second and the
 mean Reynolds sweeps and Newton iterations per face and crank step.
 
-    python scripts/bench_ring_pack.py [--cycles 3] [--points 2500rpm_100% 5000rpm_100%]
+    python scripts/bench_ring_pack.py [--cycles 3] [--points 2500rpm_100% ...]   (default: all six)
 """
 from __future__ import annotations
 
@@ -24,7 +24,8 @@ from ringsim_ti.model import run_model  # noqa: E402
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=3)
-    ap.add_argument("--points", nargs="+", default=["2500rpm_100%", "5000rpm_100%"])
+    ap.add_argument("--points", nargs="+",
+                    default=[f"{n}rpm_100%" for n in range(2500, 5001, 500)])
     args = ap.parse_args()
     n = args.cycles
     cases = resolve_cases(ROOT / "cases" / "ea111" / "full_load_ring_pack_5W40.toml",

@@ -226,8 +226,13 @@ class Numerics:
                                  hi=10**7)
     sor_relaxation: float = q("1", "SOR factor (0: automatic 2/(1 + 2 sin(pi/(n-1))))", 0.0,
                               lo=0.0, hi=1.99)
-    liner_node_spacing: float = q("m", "spacing of the liner oil-film nodes", 0.5e-3,
-                                  lo=1e-5, hi=5e-3)
+    # 25 um: a tenth of the thinnest face (the 0.25 mm oil-ring rail). The oil a
+    # face meets in a crank step is counted in whole nodes, so on a coarse grid
+    # it jumps from step to step; at 0.5 mm that alone made the starved faces
+    # flicker and most coupled EA111 points settle on spurious 2-5 cycle limit
+    # cycles (grid study in cases/ea111/README.md).
+    liner_node_spacing: float = q("m", "spacing of the liner oil-film nodes", 25e-6,
+                                  lo=1e-6, hi=5e-3)
     film_min: float = q("m", "smallest minimum film the Newton search may reach", 1e-9,
                         lo=1e-12, hi=1e-6, lo_open=True)
     film_max: float = q("m", "largest minimum film the Newton search may reach", 1e-3,

@@ -509,7 +509,8 @@ def case_bytes(case: Case) -> int:
     the crank-resolved arrays (volumes + rings + 4 traces) and the trace tables; for the
     coupled ring pack also the face traces, the per-ring result traces and the
     limit-cycle window (ringsim_ti.periodic: max_period + 1 pressure traces, max_period
-    copies of the two flows and of the face traces)."""
+    copies of the two flows and of the face traces) and the liner grid (film, viscosity
+    and the returned film over the piston's travel plus the ring pack)."""
     from .kernels.ring_pack import N_TRACE
     from .traces import TABLE_POINTS
 
@@ -517,12 +518,16 @@ def case_bytes(case: Case) -> int:
     n_rings = len(case.rings)
     n_volumes = 2 * (n_rings - 1) - 1
     rows = n_volumes + n_rings + 4
+    liner = 0
     if case.numerics.physics == "ring_pack":
         k = case.numerics.max_period
         n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
         rows += ((1 + k) * n_faces * N_TRACE + 10 * n_rings
                  + (k + 1) * n_volumes + 2 * k)
-    return int(BYTES_SAFETY * 8 * (rows * n_crank + 2 * TABLE_POINTS))
+        span = (case.engine.stroke * 1.002 + sum(case.piston.land_height)
+                + sum(r.height for r in case.rings.values()))
+        liner = 3 * (int(span / case.numerics.liner_node_spacing) + 6)
+    return int(BYTES_SAFETY * 8 * (rows * n_crank + 2 * TABLE_POINTS + liner))
 
 
 def chunk_samples_for(max_memory: int, per_case: int, n_points: int, n_samples: int) -> int:

@@ -292,6 +292,22 @@ def _gamma_x(s1, s2, g1, g2):
 
 
 @ti.func
+def _roughness(c, par: ti.template()):
+    """Vector(sigma1, sigma2, gamma1, gamma2) of row c: rms roughness [m] and Peklenik
+    number [-] of liner and ring; ones for a smooth row (which may leave them zero)."""
+    s1 = 1.0
+    s2 = 1.0
+    g1 = 1.0
+    g2 = 1.0
+    if par[c, P_ROUGH] > 0.5:
+        s1 = par[c, P_SIG1]
+        s2 = par[c, P_SIG2]
+        g1 = par[c, P_GAM1]
+        g2 = par[c, P_GAM2]
+    return ti.Vector([s1, s2, g1, g2])
+
+
+@ti.func
 def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.template(),
                   wk: ti.template(), out: ti.template(), tol, max_sweeps, omega, check_every):
     """Solve the film of row c for minimum gap hmin [m] with the wetted inlet at x_in [m].
@@ -316,15 +332,11 @@ def reynolds_face(c, hmin, x_in, par: ti.template(), prof: ti.template(), p: ti.
         p_lead = par[c, P_PRIGHT]
         p_trail = par[c, P_PLEFT]
     rough = par[c, P_ROUGH] > 0.5
-    s1 = 1.0
-    s2 = 1.0
-    g1 = 1.0
-    g2 = 1.0
-    if rough:  # smooth rows may leave the roughness columns zero
-        s1 = par[c, P_SIG1]
-        s2 = par[c, P_SIG2]
-        g1 = par[c, P_GAM1]
-        g2 = par[c, P_GAM2]
+    rg = _roughness(c, par)
+    s1 = rg[0]
+    s2 = rg[1]
+    g1 = rg[2]
+    g2 = rg[3]
     sig = ti.sqrt(s1 * s1 + s2 * s2)
     # gamma-dependent flow factor coefficients once per solve (not per node)
     gx = _gamma_x(s1, s2, g1, g2)
@@ -550,15 +562,11 @@ def film_shear(c, hmin, par: ti.template(), prof: ti.template(), p: ti.template(
         eta = par[c, P_ETA]
         pc = par[c, P_PCAV]
         rough = par[c, P_ROUGH] > 0.5
-        s1 = 1.0
-        s2 = 1.0
-        g1 = 1.0
-        g2 = 1.0
-        if rough:
-            s1 = par[c, P_SIG1]
-            s2 = par[c, P_SIG2]
-            g1 = par[c, P_GAM1]
-            g2 = par[c, P_GAM2]
+        rg = _roughness(c, par)
+        s1 = rg[0]
+        s2 = rg[1]
+        g1 = rg[2]
+        g2 = rg[3]
         sig = ti.sqrt(s1 * s1 + s2 * s2)
         kf1 = ff.shear_stress_coefs(g1)
         kf2 = ff.shear_stress_coefs(g2)

@@ -49,6 +49,7 @@ class LubeResult:
     reynolds_sweeps_max: np.ndarray      # (B,)
     moft_change: np.ndarray       # (B,) last cycle's relative change of the minimum films
     liner_film: np.ndarray        # (B, NZ) m at the end of the last cycle
+    liner_film_start: np.ndarray  # (B, NZ) m the run started from
     liner_z: np.ndarray           # (NZ,) m
     face_trace: np.ndarray        # (B, F, N_TRACE, n) raw face traces
     oil_totals: np.ndarray        # (B, N_LUBE_TOTALS)
@@ -131,6 +132,7 @@ def lube_result_from_traces(cases, lube, face_trace, lube_totals, crank,
         newton_iterations_mean=iters.mean(axis=(1, 2)), newton_iterations_max=iters.max(axis=(1, 2)),
         reynolds_sweeps_mean=sweeps.mean(axis=(1, 2)), reynolds_sweeps_max=sweeps.max(axis=(1, 2)),
         moft_change=lube_totals[:, rp.LT_CHANGE].copy(), liner_film=lube.liner_film.copy(),
+        liner_film_start=lube.liner_film_start,
         liner_z=lube.liner_z, face_trace=face_trace, oil_totals=lube_totals.copy(),
         pools=lube.face_state[:, :, [rp.FS_POOL_TOP, rp.FS_POOL_BOTTOM]].copy(),
         unbalanced_fraction=(force_residual(face_trace) > FORCE_SANITY).mean(axis=(1, 2)))

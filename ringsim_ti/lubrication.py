@@ -41,7 +41,8 @@ class LubeBatch:
     face_geom: np.ndarray      # (B, F, N_FACE_GEOM)
     face_state: np.ndarray     # (B, F, N_FACE_STATE)
     lube: np.ndarray           # (B, N_LUBE)
-    liner_film: np.ndarray     # (B, NZ) [m]
+    liner_film: np.ndarray     # (B, NZ) [m], advanced in place by the kernels
+    liner_film_start: np.ndarray  # (B, NZ) [m], the film the run starts from
     liner_eta: np.ndarray      # (B, NZ) [Pa s]
     liner_z: np.ndarray        # (NZ,) [m]
     par: np.ndarray            # (B*F, N_PAR)
@@ -163,7 +164,12 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
                           col(lambda c: c.oil.vogel_b)[:, None],
                           col(lambda c: c.oil.vogel_c)[:, None])
     supply = col(lambda c: c.liner.oil_supply)
-    liner_film = np.repeat(supply[:, None], nz, axis=1)
+    # start: the supply film below the oil ring's lowest edge at TDC (the nodes the
+    # TDC refill restores), a clean liner above it, where only the rings bring oil.
+    # A liner flooded everywhere at the start (as before) put several EA111 points
+    # on long transients or on a second, period-2 state (README, cases/ea111)
+    z_refill = np.max(face_geom[:, :, rp.FG_Z] + 0.5 * par[:, :, rs.P_B], axis=1)
+    liner_film = np.where(z[None, :] > z_refill[:, None], supply[:, None], 0.0)
     lube = np.zeros((B, rp.N_LUBE))
     lube[:, rp.LS_Z0] = z_top
     lube[:, rp.LS_DZ] = dz
@@ -194,6 +200,6 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     face_names = []
     for k, rail in faces:
         face_names.append(names[k] + {-1: "_top_rail", 0: "", 1: "_bottom_rail"}[rail])
-    return LubeBatch(face_geom, face_state, lube, liner_film, eta, z,
+    return LubeBatch(face_geom, face_state, lube, liner_film, liner_film.copy(), eta, z,
                      par.reshape(B * F, rs.N_PAR), np.zeros((B * F, 2)),
                      [k for k, _ in faces], face_names, n_nodes)

@@ -163,7 +163,7 @@ kappa = 1.4
 [numerics]
 # The validated default job is the labyrinth gas flow (blow-by). The coupled ring pack
 # (lubrication, friction, fmep, oil consumption) runs with --set numerics.physics=ring_pack
-# --set numerics.cycle_tolerance=1e-3: all 24 points converge in 7-14 cycles (measured).
+# --set numerics.cycle_tolerance=1e-3: all 24 points converge in 3-10 cycles (measured).
 physics = "{physics}"
 crank_step = 1.0
 profile_nodes = 101          # 101 and 201 nodes give the same fmep to 0.1 % (measured), 3.6x faster

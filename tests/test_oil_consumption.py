@@ -16,15 +16,17 @@ from ringsim_ti.solver import run_cycles
 from helpers import EA111
 
 
-def one_cycle(cases):
-    return [dataclasses.replace(c, numerics=dataclasses.replace(c.numerics, max_cycles=1,
-                                                                min_cycles=1)) for c in cases]
+def fixed_cycles(cases, n):
+    return [dataclasses.replace(c, numerics=dataclasses.replace(c.numerics, max_cycles=n,
+                                                                min_cycles=n)) for c in cases]
 
 
 @pytest.fixture(scope="module")
 def pack():
     by_name = {c.name: c for c in resolve_cases(EA111)}
-    cases = one_cycle([by_name["2500rpm_100%"], by_name["5000rpm_75%"]])
+    # three cycles: the run starts on a clean liner above the oil ring, so the top ring
+    # carries oil to its TDC position only from the second cycle on
+    cases = fixed_cycles([by_name["2500rpm_100%"], by_name["5000rpm_75%"]], 3)
     gas, lube = run_cycles(cases, coupled=True)
     return cases, gas, lube
 

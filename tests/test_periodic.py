@@ -106,13 +106,13 @@ def test_the_period_average_replaces_the_live_arrays(arrays):
 
 
 def test_a_period_two_ring_pack_reports_the_mean_of_its_two_cycles():
-    """EA111 4000 rpm full load with 0W30 on a coarse 0.5 mm liner grid settles to a limit
-    cycle of two cycles (measured: the two cycles repeat to 1e-13; on the default 25 um
-    grid it converges with period 1). The converged outputs must be the exact mean of the
-    last two cycles of runs stopped there (each case's arithmetic is its own)."""
+    """EA111 3000 rpm full load with 0W30 on a coarse 0.5 mm liner grid settles to a limit
+    cycle of two cycles (measured: they repeat to 1e-8 by cycle 13; on the default 25 um
+    grid the point converges with period 1). The converged outputs must be the exact mean
+    of the last two cycles of runs stopped there (each case's arithmetic is its own)."""
     base = {c.name: c for c in resolve_cases(
         ROOT / "cases" / "ea111" / "full_load_ring_pack_0W30.toml",
-        ["numerics.liner_node_spacing=0.5e-3"])}["4000rpm_100%"]
+        ["numerics.liner_node_spacing=0.5e-3"])}["3000rpm_100%"]
 
     def with_numerics(**kw):
         return dataclasses.replace(base, numerics=dataclasses.replace(base.numerics, **kw))

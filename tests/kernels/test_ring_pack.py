@@ -49,11 +49,25 @@ def test_every_step_balances_the_radial_forces(two_points):
     assert (lube.face_trace[:, :, rp.TR_ITER] < 100).all()
 
 
+def test_the_run_starts_on_the_supply_below_the_oil_ring_and_a_clean_liner_above(two_points):
+    """Start film: the supply below the oil ring's lower edge at TDC (what the TDC refill
+    restores), nothing above it (only the rings bring oil there)."""
+    cases, _, lube = two_points
+    dz = lube.liner_z[1] - lube.liner_z[0]
+    for c, start in zip(cases, lube.liner_film_start):
+        # lower edge of the oil ring at TDC, from the top ring's centre (z down)
+        h = [r.height for r in c.rings.values()]
+        z_edge = h[0] / 2 + sum(c.piston.land_height[k] + h[k] for k in range(1, len(h)))
+        below, above = lube.liner_z > z_edge + dz, lube.liner_z < z_edge - dz
+        assert below.sum() > 0.8 * c.engine.stroke / dz and above.sum() > 10.0e-3 / dz
+        np.testing.assert_array_equal(start[below], c.liner.oil_supply)
+        np.testing.assert_array_equal(start[above], 0.0)
+
+
 def test_oil_bookkeeping_is_exact(two_points, ea111):
     cases, _, lube = two_points
     dz = lube.liner_z[1] - lube.liner_z[0]
-    supply = np.array([c.liner.oil_supply for c in cases])
-    initial = supply * lube.liner_z.size * dz          # liner filled, no pools
+    initial = lube.liner_film_start.sum(axis=1) * dz      # no pools at the start
     final = lube.liner_film.sum(axis=1) * dz + lube.pools.sum(axis=(1, 2))
     tot = lube.oil_totals
     expected = (tot[:, rp.LT_OIL_SUPPLIED] - tot[:, rp.LT_OIL_DRAINED]
@@ -142,7 +156,7 @@ def test_rail_edges_facing_the_expander_meet_the_supply_film(ea111):
     assert np.median(inlet_gap(top)[up]) < 0.8 * supply
     # the reservoir's oil is counted: the liner and pool volume still closes
     dz = lube.liner_z[1] - lube.liner_z[0]
-    initial = supply * lube.liner_z.size * dz
+    initial = lube.liner_film_start[0].sum() * dz
     final = lube.liner_film[0].sum() * dz + lube.pools[0].sum()
     tot = lube.oil_totals[0]
     expected = (tot[rp.LT_OIL_SUPPLIED] - tot[rp.LT_OIL_DRAINED] + tot[rp.LT_OIL_SQUEEZE]

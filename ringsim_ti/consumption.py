@@ -29,6 +29,16 @@ chamber, and the piston's top land may throw it off. The thesis leaves that out
 (ch. 6.6.3, "outside the scope of this thesis"). The number tells how much oil the
 ring pack delivers towards the chamber beyond the three modelled sources.
 
+A diagnostic, not a source: ``loc_oil_deficit`` is the oil the ring films took in a
+cycle beyond what their leading edges held (the ring-pack total ``LT_OIL_DEFICIT``,
+as an engine mass rate). The leading-edge balance is explicit over a crank step: a
+film draws its inflow at this step's sliding speed for the whole step, which can be
+more than its pool plus the oil on the liner its edge travelled since the last step
+(while the piston accelerates, by a few per cent of what passes); the pool is then
+clipped at zero and the oil it lacked is created. The number measures that error of
+the oil balance (EA111 5W40 full load: 120-180 g/h, about 85 % of it at the compression
+and scraper rings, a few per cent of the ~4 kg/h that pass under each of them).
+
 Evaporation and blow-back are one-way: the oil they take (nanometres of film
 per cycle) is not taken off the films of the next cycle, as in the thesis. LOC is the cycle-mean mass flow of
 one cylinder times the number of cylinders, in g/h.
@@ -66,6 +76,7 @@ class ConsumptionResult:
     land_oil_film: np.ndarray      # (B,) m, second-land film used for the blow-back
     mdot_top_land: np.ndarray      # (B, n) kg/s, oil the top ring leaves above its TDC position
     loc_top_land: np.ndarray       # (B,) g/h, engine; not in loc_total (module docstring)
+    loc_oil_deficit: np.ndarray    # (B,) g/h, engine; oil the films created (module docstring)
 
 
 def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> ConsumptionResult:
@@ -149,7 +160,10 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
         return m.mean(axis=1) * cylinders * KG_PER_S_TO_G_PER_H
 
     total = loc(m_evap) + loc(m_blow) + loc(m_throw)
+    cycle_time = 4.0 * np.pi / (speed * np.pi / 30.0)                              # (B,) s
+    deficit = (lube.oil_totals[:, rp.LT_OIL_DEFICIT] * np.pi * bore * rho_oil / cycle_time
+               * cylinders * KG_PER_S_TO_G_PER_H)
     fuel = col(lambda c: c.operating.fuel_flow) * KG_PER_S_TO_G_PER_H
     ratio = np.divide(total, fuel, out=np.full(B, np.nan), where=fuel > 0)
     return ConsumptionResult(m_evap, m_blow, m_throw, loc(m_evap), loc(m_blow), loc(m_throw),
-                             total, ratio, h_land, m_top_land, loc(m_top_land))
+                             total, ratio, h_land, m_top_land, loc(m_top_land), deficit)

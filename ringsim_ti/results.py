@@ -90,6 +90,10 @@ def consumption_variables(oil) -> dict:
         "loc_top_land": Variable(("case",), oil.loc_top_land, "g/h", "oil the top ring carries "
                                  "above its TDC position, engine; not in loc_total (its fate, "
                                  "e.g. top-land throw-off, is not modelled)"),
+        "loc_oil_deficit": Variable(("case",), oil.loc_oil_deficit, "g/h", "oil the ring films "
+                                    "took beyond what their leading edges held (created by the "
+                                    "step-explicit leading-edge balance), engine; an error "
+                                    "measure of the oil balance, not a source"),
     }
 
 

@@ -136,3 +136,18 @@ def test_batch_equals_single(pack):
         for name in ("mdot_evaporation", "mdot_blowback_oil", "mdot_throwoff", "loc_total"):
             np.testing.assert_allclose(getattr(single, name)[0], getattr(batch, name)[i],
                                        rtol=1e-12, atol=0.0, err_msg=name)
+
+
+def test_oil_deficit_is_the_ring_pack_total_as_an_engine_mass_rate(pack):
+    """loc_oil_deficit: the oil the films created per cycle (LT_OIL_DEFICIT, m^2 per unit
+    circumference) as g/h of the engine: x circumference x density / (two revolutions)
+    x cylinders."""
+    cases, gas, lube = pack
+    oc = oil_consumption(cases, gas, lube)
+    assert np.all(oc.loc_oil_deficit >= 0.0)
+    rev_s = 60.0 / np.array([c.operating.speed for c in cases])
+    kg_per_cycle = (oc.loc_oil_deficit / 3.6e6 / np.array([c.engine.cylinders for c in cases])
+                    * 2.0 * rev_s)
+    area = kg_per_cycle / (np.array([c.oil.density for c in cases])
+                           * np.pi * np.array([c.engine.bore for c in cases]))
+    np.testing.assert_allclose(area, lube.oil_totals[:, rp.LT_OIL_DEFICIT], rtol=1e-12)

@@ -272,12 +272,18 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         q_in = fout[r, rs.O_QIN]
         q_out = fout[r, rs.O_QOUT]
         pool = face_state[c, f, pool_col] + picked - q_in * dt
+        q_out_dt = q_out * dt
         if pool < 0.0:
             if reservoir:
                 # what the swept film lacked the reservoir behind the edge gives
                 lube_totals[c, LT_OIL_SUPPLIED] = lube_totals[c, LT_OIL_SUPPLIED] - pool
             else:
-                lube_totals[c, LT_OIL_DEFICIT] = lube_totals[c, LT_OIL_DEFICIT] - pool
+                # the film drew more than its pool and the oil met held: it cannot
+                # leave that behind, so the outflow goes without it (what the outflow
+                # cannot cover stays a deficit)
+                withheld = ti.min(-pool, ti.max(q_out_dt, 0.0))
+                q_out_dt = q_out_dt - withheld
+                lube_totals[c, LT_OIL_DEFICIT] = lube_totals[c, LT_OIL_DEFICIT] - pool - withheld
             pool = 0.0
         throw = 0.0
         free_film = 0.0
@@ -309,7 +315,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         z_te = zc + sgn * 0.5 * b
         z_te_prev = zc_prev + sgn * 0.5 * b
         h_cap = h + rs.face_profile(r, fout[r, rs.O_XOUT], par, prof)
-        rest = ot.deposit(c, ti.min(z_te, z_te_prev), ti.max(z_te, z_te_prev), q_out * dt, h_cap,
+        rest = ot.deposit(c, ti.min(z_te, z_te_prev), ti.max(z_te, z_te_prev), q_out_dt, h_cap,
                           z0, dz, liner_film)
         face_state[c, f, trail_col] = face_state[c, f, trail_col] + rest
         if f == 0:

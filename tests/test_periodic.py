@@ -106,18 +106,20 @@ def test_the_period_average_replaces_the_live_arrays(arrays):
 
 
 def test_a_period_two_ring_pack_reports_the_mean_of_its_two_cycles():
-    """EA111 3000 rpm full load with 0W30 on a coarse 0.5 mm liner grid settles to a limit
-    cycle of two cycles (measured: they repeat to 1e-8 by cycle 13; on the default 25 um
-    grid the point converges with period 1). The converged outputs must be the exact mean
-    of the last two cycles of runs stopped there (each case's arithmetic is its own)."""
+    """EA111 3500 rpm full load with 0W30 on a coarse 0.5 mm liner grid settles to a limit
+    cycle of two cycles (measured: they repeat to 1e-4 by cycle 14; on the default 25 um
+    grid the point converges with period 1 in 3 cycles). The converged outputs must be the
+    exact mean of the last two cycles of runs stopped there (each case's arithmetic is its
+    own). Any change of the coupled numerics may move this point off period 2: then pick
+    another one that the window reports with period 2."""
     base = {c.name: c for c in resolve_cases(
         ROOT / "cases" / "ea111" / "full_load_ring_pack_0W30.toml",
-        ["numerics.liner_node_spacing=0.5e-3"])}["3000rpm_100%"]
+        ["numerics.liner_node_spacing=0.5e-3"])}["3500rpm_100%"]
 
     def with_numerics(**kw):
         return dataclasses.replace(base, numerics=dataclasses.replace(base.numerics, **kw))
 
-    periodic = with_numerics(cycle_tolerance=1e-8, max_period=2, max_cycles=14)
+    periodic = with_numerics(cycle_tolerance=1e-4, max_period=2, max_cycles=14)
     gas, lube = run_cycles([periodic])
     assert gas.converged[0] == 1 and gas.period[0] == 2, gas.status
     n = int(gas.cycles[0])

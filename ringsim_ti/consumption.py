@@ -30,13 +30,12 @@ chamber, and the piston's top land may throw it off. The thesis leaves that out
 ring pack delivers towards the chamber beyond the three modelled sources.
 
 A diagnostic, not a source: ``loc_oil_deficit`` is the oil the ring films took in a
-cycle beyond what their leading edges held (the ring-pack total ``LT_OIL_DEFICIT``,
-as an engine mass rate). The leading-edge balance is explicit over a crank step: a
-film can draw more in a step than its pool plus the oil on the liner its edge
-travelled since the last step; the pool is then clipped at zero and the oil it
-lacked is created. The number measures that error of the oil balance (EA111 5W40
-full load: 120-180 g/h, about 85 % of it at the compression and scraper rings, a
-few per cent of the ~4 kg/h that pass under each of them).
+cycle beyond what their leading edges held and their outflow could give back (the
+ring-pack total ``LT_OIL_DEFICIT``, as an engine mass rate). The leading-edge balance
+is explicit over a crank step: a film can draw more in a step than its pool plus the
+oil on the liner its edge travelled since the last step. That shortfall is withheld
+from the film's outflow; what the outflow cannot cover is created, and this number
+measures it (EA111 full load: 0-2 g/h).
 
 Evaporation and blow-back are one-way: the oil they take (nanometres of film
 per cycle) is not taken off the films of the next cycle, as in the thesis. LOC is the cycle-mean mass flow of

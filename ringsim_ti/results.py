@@ -91,9 +91,10 @@ def consumption_variables(oil) -> dict:
                                  "above its TDC position, engine; not in loc_total (its fate, "
                                  "e.g. top-land throw-off, is not modelled)"),
         "loc_oil_deficit": Variable(("case",), oil.loc_oil_deficit, "g/h", "oil the ring films "
-                                    "took beyond what their leading edges held (created by the "
-                                    "step-explicit leading-edge balance), engine; an error "
-                                    "measure of the oil balance, not a source"),
+                                    "took beyond what their leading edges held and their "
+                                    "outflow could give back (created by the step-explicit "
+                                    "leading-edge balance), engine; an error measure of the "
+                                    "oil balance, not a source"),
     }
 
 

@@ -84,7 +84,7 @@ temperature = {liner_temperatures(speed, load)}
     physics_note = (
         "# The validated default job is the labyrinth gas flow (blow-by). The coupled ring pack\n"
         "# (lubrication, friction, fmep, oil consumption) runs with --set numerics.physics=ring_pack\n"
-        "# --set numerics.cycle_tolerance=1e-3: all 24 points converge in 3-10 cycles (measured).\n"
+        "# --set numerics.cycle_tolerance=1e-3: all 24 points converge in 3-4 cycles (measured).\n"
         if physics == "gas_flow" else
         "# The coupled ring pack: gas flow, lubrication, friction, fmep, oil consumption.\n")
     return f'''# Skoda EA111 1.2 HTP (3 cylinders, 1198 cm^3): the engine of the thesis.

@@ -39,6 +39,16 @@ Oil supply
     Both count in lube_totals[c, LT_OIL_SUPPLIED]; the oil ring's pools drain
     (LT_OIL_DRAINED), so the reservoir's content is not tracked as a volume.
 
+Oil balance at a face (eq. 59-63), explicit over the crank step
+    The leading-edge pool gains the oil the edge swept since the last step and
+    loses the film's inflow q_in dt; the film's outflow q_out dt is laid on the
+    liner the trailing edge uncovered (what does not fit joins the trailing
+    pool). A film may draw more in a step than its pool and the oil met hold
+    (a starved face, a film widening with the squeeze): the pool then stops at
+    zero and the shortfall is withheld from the outflow, so the starved film
+    leaves less behind instead of creating oil. What the outflow cannot cover
+    is counted in LT_OIL_DEFICIT (reported as ``loc_oil_deficit``, g/h).
+
 Conventions
     z [m] downwards from the top ring's centre at TDC; a face's local x axis
     points the same way (x = -b/2 is its top edge); the liner moves relative

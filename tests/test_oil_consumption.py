@@ -151,3 +151,7 @@ def test_oil_deficit_is_the_ring_pack_total_as_an_engine_mass_rate(pack):
     area = kg_per_cycle / (np.array([c.oil.density for c in cases])
                            * np.pi * np.array([c.engine.bore for c in cases]))
     np.testing.assert_allclose(area, lube.oil_totals[:, rp.LT_OIL_DEFICIT], rtol=1e-12)
+    # a starved film's shortfall is withheld from its outflow, so hardly any oil is
+    # created (measured 0.4 % and 0 % of LOC here; when the pool was only clipped at
+    # zero the films created ~80 times the LOC)
+    assert np.all(oc.loc_oil_deficit < 0.05 * oc.loc_total)

@@ -15,6 +15,7 @@ Derived geometry, and why:
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,14 +73,15 @@ def volume_names(ring_names: list[str]) -> list[str]:
 
 
 def load_traces(cases: list[Case]) -> tuple[np.ndarray, np.ndarray]:
-    """Read every case's trace file once (files shared by cases are read once)."""
+    """Read every case's trace file once (files shared by cases are read once); only
+    regular files are read (ringsim_ti.traces)."""
     cache: dict = {}
     p_tab = np.empty((len(cases), TABLE_POINTS))
     t_tab = np.full((len(cases), TABLE_POINTS), np.nan)
     for i, case in enumerate(cases):
         path = case.trace_path()
         if path not in cache:
-            if not path.exists():
+            if not os.path.lexists(path):
                 raise InputError(case.source, "operating.p_cyl", case.operating.p_cyl,
                                  f"trace file not found ({path})")
             tr = read_trace(path)
@@ -139,3 +141,152 @@ def build_gas_batch(cases: list[Case]) -> GasBatch:
     scalars[:, gf.CS_KAPPA] = col(lambda c: c.gas.kappa)
     p_tab, t_tab = load_traces(cases)
     return GasBatch(ring_gas, volumes, scalars, p_tab, t_tab, volume_names(names), names[:-1])
+
+
+# ---------------------------------------------------------------- checks before a run
+# Settings every case of one batch must share, as the cycle driver and the kernels
+# take them (ringsim_ti.solver, ringsim_ti.model): (field, getter, why). The coupled
+# ring pack adds the rail layout of each ring and the evaporation switches.
+GRID_SETTINGS = (
+    ("numerics.crank_step", lambda c: c.numerics.crank_step, "they share the crank-angle grid"),
+    ("numerics.max_substeps", lambda c: c.numerics.max_substeps,
+     "they share the crank-angle grid"),
+    ("numerics.stability_factor", lambda c: c.numerics.stability_factor,
+     "they share the crank-angle grid"),
+)
+COUPLED_SETTINGS = (
+    ("consumption.vapour_interface", lambda c: c.consumption.vapour_interface, "compiled in"),
+    ("consumption.diffusion", lambda c: c.consumption.diffusion, "compiled in"),
+)
+# the last part of every numeric field path that the batch must share (a study that
+# varies one of them runs chunks the cycle driver refuses)
+SHARED_NUMERIC_FIELDS = ("crank_step", "max_substeps", "stability_factor", "blade_height")
+
+# A run holds every case's crank-resolved arrays at once. At most this fraction of the
+# physical memory goes to one batch: the rest is the operating system's, Taichi's
+# runtime's and the store writer's.
+BATCH_MEMORY_FRACTION = 0.5
+# the estimate counts the arrays the cycle driver allocates; temporaries of the period
+# averaging and the copies the store writer makes about double them
+MEMORY_SAFETY = 2.0
+
+
+def check_shared_settings(cases: list[Case]) -> None:
+    """The settings every case of one batch must share (InputError as the run gives)."""
+    physics = shared_value(cases, lambda c: c.numerics.physics, "numerics.physics")
+    for name, getter, why in GRID_SETTINGS:
+        shared_value(cases, getter, name, why)
+    if physics == "ring_pack":
+        from .lubrication import _faces   # the coupled pack's own rail-layout check
+
+        _faces(cases)
+        for name, getter, why in COUPLED_SETTINGS:
+            shared_value(cases, getter, name, why)
+
+
+def physical_memory_bytes() -> int:
+    """Physical memory of this machine [bytes] (8 GB where the system does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return 8 * 10 ** 9
+
+
+def memory_terms(cases: list[Case]) -> dict[str, np.ndarray]:
+    """Estimated memory [bytes] of each case in one batch, by the field that sizes it:
+    ``numerics.crank_step`` (the crank-resolved traces: pressures, flows, seating; for
+    the coupled pack also the face and oil traces, the limit-cycle window of max_period
+    + 1 cycles and the per-ring results), ``numerics.liner_node_spacing`` (the liner
+    film, viscosity, temperature, start film and positions over the ring travel) and
+    ``numerics.profile_nodes`` (each face's film state and work rows). The liner and
+    face arrays are padded to the batch's largest grid."""
+    from .kernels.reynolds import N_FILM, N_WK
+    from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
+
+    steps, liner, faces = [], [], []
+    nz_max = nodes_max = 0
+    for c in cases:
+        n_rings = len(c.rings)
+        n_vol = 2 * (n_rings - 1) - 1
+        rows = n_vol + n_rings + 4
+        n_faces = 0
+        if c.numerics.physics == "ring_pack":
+            k = c.numerics.max_period
+            n_faces = sum(2 if r.blade_height > 0 else 1 for r in c.rings.values())
+            rows += ((1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings
+                     + (k + 1) * n_vol + 2 * k)
+            span = (c.engine.stroke * 1.002 + sum(c.piston.land_height)
+                    + 2 * sum(r.height for r in c.rings.values()))
+            nz_max = max(nz_max, int(span / c.numerics.liner_node_spacing) + 6)
+            nodes_max = max(nodes_max, c.numerics.profile_nodes)
+        steps.append(rows * round(720.0 / c.numerics.crank_step) + 2 * TABLE_POINTS)
+        liner.append(5 if n_faces else 0)
+        faces.append(n_faces * (N_FILM + N_WK))
+    scale = 8 * MEMORY_SAFETY
+    return {"numerics.crank_step": scale * np.array(steps, dtype=float),
+            "numerics.liner_node_spacing": scale * nz_max * np.array(liner, dtype=float),
+            "numerics.profile_nodes": scale * nodes_max * np.array(faces, dtype=float)}
+
+
+def _gb(n: float) -> str:
+    return f"{n / 1e9:.3g} GB"
+
+
+def check_memory(cases: list[Case], limit: float | None = None) -> None:
+    """InputError when the batch's estimated memory exceeds ``limit`` [bytes] (default
+    BATCH_MEMORY_FRACTION of the physical memory), naming the field that sizes most."""
+    physical = physical_memory_bytes()
+    limit = BATCH_MEMORY_FRACTION * physical if limit is None else limit
+    terms = memory_terms(cases)
+    need = float(sum(t.sum() for t in terms.values()))
+    if need <= limit:
+        return
+    field = max(terms, key=lambda k: terms[k].sum())
+    i = int(np.argmax(terms[field]))
+    value = getattr(cases[i].numerics, field.split(".")[1])
+    raise InputError(cases[i].source, field, value, f"the batch of {len(cases)} case(s) "
+                     f"needs about {_gb(need)} of memory (mostly for {field}), more than the "
+                     f"limit of {_gb(limit)} ({BATCH_MEMORY_FRACTION:.0%} of this machine's "
+                     f"{_gb(physical)})", "a coarser numerics.crank_step or "
+                     "liner_node_spacing, fewer profile_nodes, or fewer operating points "
+                     "per run")
+
+
+def check_batch(cases: list[Case]) -> GasBatch:
+    """Everything ``ringsim run`` checks before it simulates: the settings the batch
+    shares, its memory and every trace file; returns the gas batch (traces read)."""
+    check_shared_settings(cases)
+    check_memory(cases)
+    return build_gas_batch(cases)
+
+
+def check_study(study) -> None:
+    """What ``ringsim study`` needs before it simulates, beyond its own file: the study's
+    points pass :func:`check_batch` (traces, shared settings, memory of one sample), and
+    no parameter takes two values, each accepted by the base case, of a setting the
+    cases of one chunk batch must share."""
+    from .case import resolve_cases
+
+    points = set(study.operating_points)
+    check_batch(resolve_cases(study.base, only=points))
+    for j, prm in enumerate(study.parameters):
+        if prm.path.split(".")[-1] not in SHARED_NUMERIC_FIELDS:
+            continue
+        reference = None
+        for v in np.unique(study.values[:, j]):
+            text = f"{prm.path}={int(v) if getattr(prm, 'integer', False) else float(v)!r}"
+            try:
+                cases = resolve_cases(study.base, [text], only=points)
+            except InputError:
+                continue            # an invalid sample: the study marks it and goes on
+            if reference is None:
+                reference = cases
+                continue
+            try:
+                check_shared_settings(reference + cases)
+            except InputError as exc:
+                raise InputError(str(study.file), f'parameters."{prm.path}"', float(v),
+                                 f"varies a setting all cases of one batch must share "
+                                 f"({exc.field}: {exc.reason}); a study runs many samples "
+                                 "as one batch", "a fixed value, set in the base case "
+                                 "file") from None

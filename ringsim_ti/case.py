@@ -23,6 +23,8 @@ import copy
 import functools
 import dataclasses
 import math
+import os
+import stat
 import sys
 import typing
 from dataclasses import dataclass, field
@@ -38,17 +40,34 @@ from .errors import InputError
 REQUIRED = dataclasses.MISSING
 LIBRARY_PATH = Path(__file__).with_name("data") / "library.toml"
 
+# ---------------------------------------------------------------- input limits
+# Why each bound (an input past one is refused with one line, before anything runs):
+# the EA111 map of 24 points is 10 kB; 4 MiB holds thousands of operating points, and
+# anything larger is not a hand-written case or study file (e.g. /dev/zero, a data dump)
+CASE_FILE_MAX_BYTES = 4 * 2 ** 20
+# a case file nests 6 levels (operating_point array > point > rings > CR > surface >
+# value); 16 leaves room for meta tables and stops pathological nesting long before
+# Python's recursion limit (deep TOML arrays overflow the parser's stack)
+NESTING_MAX = 16
+# names become labels in stores (dimension values, variable names such as fmep_<ring>)
+# and in the summary table: a label, not a text; HDF5 reads "/" as a group separator
+NAME_MAX_CHARS = 64
+# a file path: the Linux PATH_MAX
+PATH_MAX_CHARS = 4096
+
 
 def q(unit: str, doc: str, default=REQUIRED, lo=None, hi=None, lo_open=False, hi_open=False,
-      choices=None, library=None):
+      choices=None, library=None, text=None):
     """A case-file field: unit, description, default and allowed range.
 
     ``lo``/``hi`` bound the value (or every element of a list); ``*_open``
     makes the bound exclusive. ``choices`` lists legal strings. ``library``
     names a table of ``library.toml`` from which a string value is looked up.
+    ``text`` checks a free string: ``"name"`` (a label, see :func:`check_name`)
+    or ``"path"`` (a file path).
     """
     meta = dict(unit=unit, doc=doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                choices=choices, library=library)
+                choices=choices, library=library, text=text)
     if default is REQUIRED:
         return field(metadata=meta)
     if isinstance(default, (list, dict)):
@@ -173,7 +192,7 @@ class Oil:
                        lo=-273.15, hi=0.0, lo_open=True)
     density: float = q("kg/m^3", "oil density", lo=500.0, hi=1200.0)
     volatility: Volatility = sub(Volatility, "oil volatility data for evaporation")
-    name: str = q("", "oil name (set when taken from the built-in table)", "")
+    name: str = q("", "oil name (set when taken from the built-in table)", "", text="name")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -189,11 +208,13 @@ class Operating:
     speed: float = q("rpm", "engine speed", lo=100.0, hi=20000.0)
     load: float = q("1", "load as a fraction of full-load power", lo=0.0, hi=1.5, lo_open=True)
     p_cyl: str = q("", "CSV file of the cylinder pressure trace (crank_angle_deg, p_cyl_Pa "
-                   "[, T_gas_K]), relative to the case file; 0..720 deg, firing TDC at 360 deg")
+                   "[, T_gas_K]), relative to the case file; 0..720 deg, firing TDC at 360 deg",
+                   text="path")
     crankcase_pressure: float = q("Pa", "crankcase pressure", 101325.0, lo=1e4, hi=1e6)
     fuel_flow: float = q("kg/s", "measured fuel flow of the engine (all cylinders), for the "
                          "oil consumption to fuel ratio (0: not known)", 0.0, lo=0.0, hi=10.0)
-    name: str = q("", "label of the operating point (default: <speed>rpm_<load %>)", "")
+    name: str = q("", "label of the operating point (default: <speed>rpm_<load %>)", "",
+                  text="name")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -289,7 +310,12 @@ class Case:
         return self.operating.name
 
     def trace_path(self) -> Path:
-        return (Path(self.source).parent / self.operating.p_cyl).resolve()
+        """The pressure trace file, relative to the case file (links resolved)."""
+        path = Path(self.source).parent / self.operating.p_cyl
+        try:
+            return path.resolve()
+        except (OSError, RuntimeError):     # a link loop: reading it names the error
+            return Path(os.path.abspath(path))
 
 
 SECTIONS = ("engine", "piston", "rings", "liner", "oil", "gas", "numerics", "consumption")
@@ -326,19 +352,64 @@ def _hints(cls) -> dict:
     return typing.get_type_hints(cls)
 
 
-class _Builder:
-    """Builds dataclasses from plain dicts, recording which file each path came from."""
+def check_name(path: str, name, what: str, file: str, ring: bool = False) -> None:
+    """A ring or operating-point name: a short printable label (InputError otherwise).
 
-    def __init__(self, file: str, provenance: dict[str, str] | None = None):
+    No "/" (HDF5 reads it as a group path), no control characters (NUL, newline: they
+    break stores, tables and the one-line messages), no surrounding blanks, at most
+    NAME_MAX_CHARS; a ring name also has no "." (``--set rings.<name>.<field>`` and
+    study parameter paths are dotted)."""
+    allowed = (f"1-{NAME_MAX_CHARS} printable characters without '/'"
+               + (" or '.'" if ring else "") + " and without leading or trailing blanks")
+    reason = None
+    if not isinstance(name, str) or not name:
+        reason = f"empty {what}"
+    elif len(name) > NAME_MAX_CHARS:
+        reason = f"{what} too long ({len(name)} characters)"
+    elif not name.isprintable():
+        reason = f"{what} contains a control character"
+    elif "/" in name:
+        reason = f"{what} contains '/'"
+    elif ring and "." in name:
+        reason = f"{what} contains '.'"
+    elif name != name.strip():
+        reason = f"{what} has leading or trailing blanks"
+    if reason:
+        raise InputError(file, path, name, reason, allowed)
+
+
+def check_file_name(path: str, value: str, file: str) -> None:
+    """A file path given in a case file: printable, at most PATH_MAX_CHARS."""
+    if not value:
+        raise InputError(file, path, value, "empty file name", "a file path")
+    if len(value) > PATH_MAX_CHARS or not value.isprintable():
+        raise InputError(file, path, value, "not a usable file path (control characters or "
+                         f"over {PATH_MAX_CHARS} characters)", "a printable file path")
+
+
+class _Builder:
+    """Builds dataclasses from plain dicts, recording which file each path came from.
+
+    partial: check only the fields present and return plain dicts (a base section
+    that the operating points complete)."""
+
+    def __init__(self, file: str, provenance: dict[str, str] | None = None,
+                 partial: bool = False):
         self.file = file
         self.provenance = provenance or {}
+        self.partial = partial
 
-    def fail(self, path, value, reason, allowed=None):
+    def source(self, path: str) -> str:
+        """The file a path's value came from (a --set that wrote it or a table above
+        or below it, else the case file)."""
         src = self.file
         for p, s in self.provenance.items():
-            if path == p or path.startswith(p + "."):
+            if path == p or path.startswith(p + ".") or p.startswith(path + "."):
                 src = s
-        raise InputError(src, path, value, reason, allowed)
+        return src
+
+    def fail(self, path, value, reason, allowed=None):
+        raise InputError(self.source(path), path, value, reason, allowed)
 
     def number(self, path, value, meta, kind):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -380,6 +451,8 @@ class _Builder:
             _, item_tp = typing.get_args(tp)
             if not isinstance(raw, dict) or not raw:
                 self.fail(path, raw, "expected a non-empty table of named entries")
+            for k in raw:
+                check_name(path, k, "ring name", self.source(f"{path}.{k}"), ring=True)
             return {k: self.value(f"{path}.{k}", item_tp, v, meta) for k, v in raw.items()}
         if origin is list:
             (item_tp,) = typing.get_args(tp)
@@ -393,6 +466,10 @@ class _Builder:
                           ", ".join(meta["choices"]) if meta.get("choices") else None)
             if meta.get("choices") and raw not in meta["choices"]:
                 self.fail(path, raw, "unknown value", "one of " + ", ".join(meta["choices"]))
+            if meta.get("text") == "name" and raw:      # "": the default name
+                check_name(path, raw, "name", self.source(path))
+            if meta.get("text") == "path":
+                check_file_name(path, raw, self.source(path))
             return raw
         if tp in (int, float):
             return self.number(path, raw, meta, tp)
@@ -411,12 +488,12 @@ class _Builder:
             path = f"{prefix}.{name}" if prefix else name
             if name in data:
                 kwargs[name] = self.value(path, hints[name], data[name], f.metadata)
-            elif f.default is REQUIRED and f.default_factory is REQUIRED:
+            elif f.default is REQUIRED and f.default_factory is REQUIRED and not self.partial:
                 unit = f.metadata.get("unit")
                 self.fail(path, "<missing>", "required field is missing",
                           f"{f.metadata.get('doc', '')}"
                           + (f" [{unit}]" if unit and unit != "1" else ""))
-        return cls(**kwargs)
+        return kwargs if self.partial else cls(**kwargs)
 
 
 def _check_case(case: Case, b: _Builder) -> None:
@@ -472,6 +549,7 @@ def _check_case(case: Case, b: _Builder) -> None:
     if oil.vogel_c >= t_min:
         b.fail("oil.vogel_c", oil.vogel_c, "Vogel c must stay below the lowest liner temperature",
                f"< {t_min:g} degC")
+    _check_antoine(case, b)
     steps = 720.0 / case.numerics.crank_step
     if abs(steps - round(steps)) > 1e-9 * steps:
         b.fail("numerics.crank_step", case.numerics.crank_step, "720 deg must be a whole number "
@@ -481,20 +559,64 @@ def _check_case(case: Case, b: _Builder) -> None:
                f"<= {case.numerics.max_cycles}")
 
 
+# Oil vapour pressure ceiling [Pa]: 20 bar, about the critical pressure of n-dodecane
+# (18.2 bar), lighter than any lubricant base stock (C20-C40, critical pressures
+# 6-12 bar). Antoine constants giving more at the hottest liner temperature describe
+# a fluid that is supercritical there (no liquid film to evaporate from); the
+# thesis' n-pentacosane gives 2 bar even at 700 K, the hottest liner allowed.
+VAPOUR_PRESSURE_MAX = 20.0e5
+
+
+def antoine_pressure(t_kelvin: float, a: float, b: float, c: float) -> float:
+    """Vapour pressure [Pa] of log10(p/bar) = A - B/(T/K + C) (the kernels' formula)."""
+    return 1.0e5 * 10.0 ** (a - b / (t_kelvin + c))
+
+
+def _check_antoine(case: Case, b: _Builder) -> None:
+    """The Antoine constants must give a physical vapour pressure at the liner."""
+    vol = case.oil.volatility
+    t_cold, t_hot = min(case.liner.temperature), max(case.liner.temperature)
+    if t_cold + vol.antoine_c <= 0.0:
+        b.fail("oil.volatility.antoine_c", vol.antoine_c, "T + C must stay positive at every "
+               f"liner temperature (the Antoine equation has its pole at T = -C; the coldest "
+               f"liner point is {t_cold:g} K)", f"> {-t_cold:g} K")
+    p_hot = antoine_pressure(t_hot, vol.antoine_a, vol.antoine_b, vol.antoine_c)
+    if p_hot > VAPOUR_PRESSURE_MAX:
+        a_max = math.log10(VAPOUR_PRESSURE_MAX / 1e5) + vol.antoine_b / (t_hot + vol.antoine_c)
+        b.fail("oil.volatility.antoine_a", vol.antoine_a, f"with antoine_b = "
+               f"{vol.antoine_b:g} K and antoine_c = {vol.antoine_c:g} K the oil's vapour "
+               f"pressure at the hottest liner temperature ({t_hot:g} K) is {p_hot:.3g} Pa, "
+               "above the critical pressure of any lubricant hydrocarbon",
+               f"<= {VAPOUR_PRESSURE_MAX:g} Pa there, i.e. antoine_a <= {a_max:.4g}")
+
+
 # ---------------------------------------------------------------- layering
 def parse_set(item: str) -> tuple[str, object]:
     """``PATH=VALUE`` from the command line; VALUE is read as a TOML value, or
     as a bare string if it is not one (``oil=0W20``)."""
+    if not item.isprintable():
+        raise InputError("--set", item, item, "contains a control character (newline, NUL...)",
+                         "one PATH=VALUE per --set")
     if "=" not in item:
         raise InputError("--set", item, item, "expected PATH=VALUE", "e.g. rings.CR.end_gap=0.3e-3")
     path, text = item.split("=", 1)
     path = path.strip()
     if not path or any(not part for part in path.split(".")):
         raise InputError("--set", path, text, "empty path segment")
+    head = path.split(".")[0]
+    if head not in SECTIONS and head != "operating":
+        hint = (" (operating_point is the case file's list; set a field of every point "
+                "with operating.<field>)" if head == "operating_point" else "")
+        raise InputError("--set", path, text, "unknown section" + hint, "sections: "
+                         + ", ".join(SECTIONS) + ", operating (every operating point)")
     try:
         value = tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         value = text.strip()
+    except (RecursionError, ValueError) as exc:   # pathological nesting, a huge integer
+        raise InputError("--set", path, text, f"not a usable value ({_decode_failure(exc)})",
+                         "a TOML value") from None
+    check_nesting("--set", value, path, depth=path.count(".") + 1)
     return path, value
 
 
@@ -540,22 +662,103 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
+def read_input_bytes(path, field: str, what: str, max_bytes: int,
+                     file: str | None = None) -> bytes:
+    """The bytes of an input file that must be a regular file of at most max_bytes.
+
+    Opened non-blocking and checked with fstat before reading, so a FIFO, /dev/stdin
+    or a device (/dev/zero) is refused instead of blocking or filling the memory; a
+    symbolic link to a regular file is read. Every failure is an InputError naming
+    ``file`` (default: the path) and ``field``."""
+    text = str(path)
+    src = text if file is None else file
+    if "\x00" in text or not text:
+        raise InputError(src, field, text, "not a usable file path", "a file path")
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(text, flags)
+    except FileNotFoundError:
+        raise InputError(src, field, text, f"{what} not found") from None
+    except PermissionError:
+        raise InputError(src, field, text, f"{what} not readable (permission denied)") from None
+    except OSError as exc:
+        raise InputError(src, field, text, f"{what} cannot be opened ({exc.strerror})") from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise InputError(src, field, text, f"is a directory, not a {what}", "a file")
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(src, field, text, f"{what} is not a regular file (a device, FIFO "
+                             "or socket)", "a regular file")
+        too_big = InputError(src, field, text, f"{what} too large", f"at most {max_bytes} bytes")
+        if st.st_size > max_bytes:
+            raise too_big
+        with os.fdopen(fd, "rb") as fh:
+            fd = None                                   # the file object closes it
+            data = fh.read(max_bytes + 1)               # a file growing while read
+        if len(data) > max_bytes:
+            raise too_big
+        return data
+    except OSError as exc:
+        raise InputError(src, field, text, f"{what} unreadable ({exc.strerror})") from None
+    finally:
+        if fd is not None:
+            os.close(fd)
+
+
+def decode_text(data: bytes, path, field: str, what: str, file: str | None = None) -> str:
+    """UTF-8 text of an input file; a byte-order mark (spreadsheet exports) is dropped."""
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(str(path) if file is None else file, field, str(path),
+                         f"{what} is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
+def _decode_failure(exc: Exception) -> str:
+    if isinstance(exc, RecursionError):
+        return "nested too deeply"
+    return str(exc).split(";")[0].split("\n")[0]
+
+
+def check_nesting(file: str, data, where: str = "", depth: int = 0,
+                  limit: int = NESTING_MAX) -> None:
+    """InputError if tables and arrays nest deeper than ``limit`` (iterative: a
+    pathological value cannot overflow the stack here or in the code after it)."""
+    stack = [(data, depth, where)]
+    while stack:
+        node, level, at = stack.pop()
+        if isinstance(node, dict):
+            items = [(f"{at}.{k}" if at else str(k), v) for k, v in node.items()]
+        elif isinstance(node, list):
+            items = [(f"{at}[{i}]", v) for i, v in enumerate(node)]
+        else:
+            continue
+        if level + 1 > limit:
+            raise InputError(file, at, "<nested value>", f"tables and arrays nested more than "
+                             f"{limit} levels deep", f"at most {limit} levels")
+        stack.extend((v, level + 1, p) for p, v in items if isinstance(v, (dict, list)))
+
+
+def read_text(path: Path) -> str:
+    """The text of a case or study file (a regular UTF-8 file of at most
+    CASE_FILE_MAX_BYTES); every failure is an InputError naming the file."""
+    return decode_text(read_input_bytes(path, "", "file", CASE_FILE_MAX_BYTES), path, "", "file")
+
+
 def read_toml(path: Path) -> dict:
     """Read a TOML file; every failure is an InputError naming the file."""
     path = Path(path)
+    text = read_text(path)
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(str(path), "", str(path), "file not found") from None
-    except IsADirectoryError:
-        raise InputError(str(path), "", str(path), "is a directory, not a case file") from None
-    except PermissionError:
-        raise InputError(str(path), "", str(path), "file not readable (permission denied)") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(str(path), "", str(path), f"not UTF-8 text ({exc.reason})") from None
+        out = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(path), "", str(path), f"TOML syntax error: {exc}") from None
+    except (RecursionError, ValueError) as exc:
+        raise InputError(str(path), "", str(path), f"TOML not readable "
+                         f"({_decode_failure(exc)})") from None
+    check_nesting(str(path), out)
+    return out
 
 
 def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
@@ -580,6 +783,8 @@ def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
         raise InputError(src, "operating_point", ops, "expected an array of tables",
                          "[[operating_point]] tables")
     base = {k: v for k, v in data.items() if k in SECTIONS}
+    # the base sections' own values are checked even where every point overrides them
+    _Builder(src, partial=True).build(Case, base)
     parsed_sets = [parse_set(s) for s in sets]
     cases = []
     for i, op in enumerate(ops):
@@ -597,8 +802,10 @@ def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
         try:
             case = b.build(Case, merged)
         except InputError as exc:
-            if exc.field.startswith("operating") and exc.file == src:
-                exc.field = exc.field.replace("operating", f"operating_point[{i}]", 1)
+            # an operating-point field: name the point's table of the case file
+            if exc.file == src and (exc.field == "operating" or
+                                    exc.field.startswith("operating.")):
+                exc.field = f"operating_point[{i}]" + exc.field[len("operating"):]
                 exc.args = (exc.message(),)
             raise
         if not case.operating.name:

@@ -1,16 +1,24 @@
-"""Command line: ``ringsim run | check | plot``.
+"""Command line: ``ringsim run | check | plot`` (and ``film``, ``study``).
 
 Every input error prints one line ``ringsim: error: FILE: FIELD = VALUE:
-REASON (allowed ...)`` on stderr and exits with code 2, writing nothing.
+REASON (allowed ...)`` on stderr and exits with code 2, writing nothing. So do
+the errors no input check names (a nested value past Python's recursion limit,
+memory exhausted, an unreadable or unwritable file, bad text encoding, a value
+the numerics refuse): one line naming what failed, exit 2, no traceback.
+
+``run`` does everything it can check before it simulates (the cases, every
+trace file, the settings the batch shares, its memory, the output path);
+``check`` does exactly the same and stops there.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import InputError
+from .errors import InputError, one_line
 
 EXIT_INPUT = 2
 
@@ -22,42 +30,99 @@ def _add_case_args(p: argparse.ArgumentParser) -> None:
                         "(repeatable; applied after the case file and operating point)")
 
 
+def _add_force_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing -o file even if it is not a ringsim store")
+
+
+def _refuse_inputs_as_output(out: Path, inputs: list[Path]) -> None:
+    """-o must not name an input of the run (the case file, a trace), even with --force:
+    the run would destroy what it is computed from."""
+    if not os.path.lexists(out):
+        return
+    for p in inputs:
+        try:
+            same = os.path.samefile(out, p)
+        except OSError:
+            continue
+        if same:
+            raise InputError("-o", "output", str(out), f"is an input of this run ({p})",
+                             "a new file or a ringsim store")
+
+
+def _probe_writable(out: Path) -> None:
+    """Create and remove a file beside ``out``: permissions alone do not tell (root
+    passes every access check, /proc and read-only mounts refuse the write), and a run
+    that cannot write its store would lose its results."""
+    probe = out.with_name(f".{out.name}.probe-{os.getpid()}")
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except OSError as exc:
+        raise InputError("-o", "output", str(out), f"cannot create a file in its directory "
+                         f"({exc.strerror})", "a path in a writable directory") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool):
+    """Everything ``run`` checks before it simulates: (cases, gas batch, output path).
+
+    output None: not checked (``check`` without ``-o``)."""
+    from .batch import check_batch
+    from .case import resolve_cases
+    from .outpath import check_output_path
+
+    cases = resolve_cases(case, sets)
+    batch = check_batch(cases)           # shared settings, memory, every trace file
+    if output is not None:
+        output = check_output_path(output, "-o", force=force)
+        _refuse_inputs_as_output(output, [case] + [c.trace_path() for c in cases])
+        _probe_writable(output)
+    return cases, batch, output
+
+
+def _check_study(args) -> int:
+    """``check`` of a study file: the study, its base case file, traces, shared settings."""
+    from .batch import check_study
+    from .outpath import check_output_path
+    from .study import load_study
+
+    if args.sets:
+        raise InputError("--set", "--set", args.sets[0], "not for a study file",
+                         "vary fields in the study's [parameters] or set them in its "
+                         "base case file")
+    study = load_study(args.case)
+    check_study(study)
+    if args.output is not None:
+        _probe_writable(check_output_path(args.output, "-o", force=args.force,
+                                          replace_store=False))
+    print(f"# {args.case}: study of {study.n_samples} sample(s) x "
+          f"{len(study.operating_points)} point(s) of {study.base.name} "
+          f"({study.kind}), all valid; parameters: {', '.join(study.paths)}")
+    return 0
+
+
 def cmd_check(args) -> int:
-    from .case import read_toml, resolve_cases
-    from .errors import InputError
+    from .case import read_toml
     from .results import resolved_toml
 
     if "base" in read_toml(args.case):
-        # a study file (it names its base case file): validate it and its base
-        from .study import load_study
-
-        if args.sets:
-            raise InputError("--set", "--set", args.sets[0], "not for a study file",
-                             "vary fields in the study's [parameters] or set them in its "
-                             "base case file")
-        study = load_study(args.case)
-        print(f"# {args.case}: study of {study.n_samples} sample(s) x "
-              f"{len(study.operating_points)} point(s) of {study.base.name} "
-              f"({study.kind}), all valid; parameters: {', '.join(study.paths)}")
-        return 0
-    cases = resolve_cases(args.case, args.sets)
+        return _check_study(args)        # a study file names its base case file
+    cases, _, _ = prepare_run(args.case, args.sets, args.output, args.force)
     print(f"# {args.case}: {len(cases)} case(s), all valid")
     print(resolved_toml(cases))
     return 0
 
 
 def cmd_run(args) -> int:
-    from .batch import build_gas_batch
-    from .case import resolve_cases
+    from .case import read_text
     from .model import run_model
     from .results import resolved_toml, summary_table
     from .store import write_store
 
-    cases = resolve_cases(args.case, args.sets)
-    batch = build_gas_batch(cases)          # reads and validates every trace file
     out = args.output or Path(args.case.stem + ".h5")
-    if out.exists() and out.is_dir():
-        raise InputError("-o", "output", str(out), "is a directory", "a file path")
+    cases, batch, out = prepare_run(args.case, args.sets, out, args.force)
+    case_text = read_text(args.case)
     bar = None
     if not args.quiet:
         from tqdm import tqdm
@@ -73,15 +138,17 @@ def cmd_run(args) -> int:
                                 f"failed {n_failed}")
             bar.refresh()
 
-    result = run_model(cases, batch=batch, progress=progress, arch=args.arch)
+    try:
+        result = run_model(cases, batch=batch, progress=progress, arch=args.arch)
+    finally:
+        if bar is not None:
+            bar.close()
     gas = result.gas
-    if bar is not None:
-        bar.close()
     coords, variables = result.store_contents()
     attrs = {
         "title": "ringsim-ti results",
         "case_file": str(args.case),
-        "case_file_toml": args.case.read_text(encoding="utf-8"),
+        "case_file_toml": case_text,
         "resolved_cases_toml": resolved_toml(cases),
         "set_overrides": "\n".join(args.sets),
         "conventions": "SI units; crank angle 0 = gas-exchange TDC, firing TDC at 360 deg",
@@ -111,15 +178,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run all operating points of a case file as one batch")
     _add_case_args(p)
     p.add_argument("-o", "--output", type=Path, default=None,
-                   help="result store (HDF5); default <case>.h5 in the working directory")
+                   help="result store (HDF5); default <case>.h5 in the working directory; "
+                        "an existing file is replaced only if it is a ringsim store")
+    _add_force_arg(p)
     p.add_argument("--arch", default="cpu", choices=("cpu", "gpu", "cuda", "vulkan", "metal"),
                    help="Taichi backend (default cpu)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("check", help="validate a case file and print the resolved cases "
-                                     "(or validate a study file and its base case file)")
+    p = sub.add_parser("check", help="validate a case file (its traces, the settings the "
+                                     "batch shares, its memory) and print the resolved cases, "
+                                     "or validate a study file and its base case file")
     _add_case_args(p)
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help="also check this output path as run (or study) would")
+    _add_force_arg(p)
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("plot", help="write PNG plots of a result store")
@@ -135,24 +208,62 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _error(text: str) -> int:
+    """Print ``ringsim: error: TEXT`` as one line (any character the terminal cannot
+    show escaped); returns the input-error exit code."""
+    line = one_line(f"ringsim: error: {text}")
+    enc = getattr(sys.stderr, "encoding", None) or "utf-8"
+    print(line.encode(enc, "backslashreplace").decode(enc, "replace"), file=sys.stderr)
+    return EXIT_INPUT
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else exc.__class__.__name__
+
+
+def _os_error(exc: OSError) -> str:
+    what = f" {exc.filename}" if exc.filename else ""
+    return f"cannot read or write{what}: {exc.strerror or _first_line(exc)}"
+
+
+def _safe_output() -> None:
+    """Characters the terminal's encoding lacks (a ring name in another script) are
+    printed escaped instead of failing the run after its store is written."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):
+            pass
+
+
 def main(argv=None) -> int:
     ap = build_parser()
     args = ap.parse_args(argv)
+    _safe_output()
     try:
         return args.func(args)
     except InputError as exc:
-        print(f"ringsim: error: {exc.message()}", file=sys.stderr)
-        return EXIT_INPUT
-    except ValueError as exc:
-        if args.command != "film":   # the film calculator validates its options by ValueError
-            raise
-        print(f"ringsim: error: film: {exc}", file=sys.stderr)
-        return EXIT_INPUT
+        return _error(exc.message())
     except KeyboardInterrupt:
         print("ringsim: interrupted; no output written", file=sys.stderr)
         return 130
     except BrokenPipeError:   # e.g. `ringsim check ... | head`
         return 0
+    except RecursionError:
+        return _error("input nested too deeply to process (Python's recursion limit)")
+    except MemoryError:
+        return _error("out of memory: the batch does not fit this machine; use a coarser "
+                      "numerics.crank_step or liner_node_spacing, fewer profile_nodes or "
+                      "fewer operating points per run")
+    except OSError as exc:
+        return _error(_os_error(exc))
+    except UnicodeError as exc:
+        return _error(f"text encoding: {_first_line(exc)}")
+    except ValueError as exc:
+        if args.command == "film":   # the film calculator validates its options by ValueError
+            return _error(f"film: {_first_line(exc)}")
+        return _error(f"invalid value: {_first_line(exc)}")
 
 
 if __name__ == "__main__":

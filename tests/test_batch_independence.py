@@ -73,14 +73,22 @@ def test_gas_flow_samples_are_independent_of_their_chunk(base):
 
 
 def test_ring_pack_samples_are_independent_of_their_chunk(base):
-    cases = [vary(base, k, "ring_pack", max_cycles=4, min_cycles=2) for k in range(4)]
+    """64 coupled samples in one chunk; a subset again in chunks of 2 and alone (the
+    whole study in chunks of 1 and 2 would triple the cost of the suite's largest test
+    for no more evidence: every sample of the subset has neighbours of other geometry,
+    grids and a failing one)."""
+    cases = [vary(base, k, "ring_pack", max_cycles=2, min_cycles=2) for k in range(64)]
     # a sample whose top-ring face fails at its first step (an infinite oil viscosity,
     # which validation refuses in a case file, makes its film load non-finite)
     cases[2] = dataclasses.replace(cases[2], oil=dataclasses.replace(
         cases[2].oil, vogel_a=float("inf")))
-    runs = {size: chunked(cases, size) for size in (4, 2, 1)}
-    assert "non-finite" in str(runs[1][2]["status"]), runs[1][2]["status"]
-    assert all("not periodic after 4 cycles" in str(runs[1][k]["status"]) for k in (0, 1, 3))
-    for size in (2, 1):
-        for k in range(4):
-            assert_same(runs[4][k], runs[size][k], f"coupled sample {k}, chunk {size}")
+    whole = chunked(cases, 64)
+    pairs = chunked(cases[:6], 2)
+    alone = {k: chunked([cases[k]], 1)[0] for k in (1, 2, 3, 63)}
+    assert "non-finite" in str(alone[2]["status"]), alone[2]["status"]
+    assert all("not periodic after 2 cycles" in str(whole[k]["status"])
+               for k in range(64) if k != 2)
+    for k in range(6):
+        assert_same(whole[k], pairs[k], f"coupled sample {k}, chunk 2")
+    for k, res in alone.items():
+        assert_same(whole[k], res, f"coupled sample {k}, alone")

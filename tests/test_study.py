@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -12,6 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+import xarray as xr
 
 from helpers import ea111_sections, write_case
 from ringsim_ti import cli
@@ -94,7 +96,6 @@ def test_sample_equals_the_case_run_alone(lhs_store, base, tmp_path, capsys):
 
 
 def test_store_contract(lhs_store):
-    xr = pytest.importorskip("xarray")
     ds = xr.open_dataset(lhs_store, engine="h5netcdf")
     assert ds.sizes["case"] == 5 and ds.sizes["parameter"] == 3
     assert list(ds["parameter"].values) == ["rings.CR.end_gap", "rings.SR.end_gap",
@@ -115,9 +116,14 @@ def test_store_contract(lhs_store):
     dist = json.loads(ds.attrs["distributions"])
     assert dist["rings.CR.end_gap"]["distribution"] == "tolerance"
     assert set(ds["status"].values) == {"ok"} and (ds["converged"].values == 1).all()
+    assert list(ds["case_name"].values) == [POINT] * 5           # texts decode to str
     with h5py.File(lhs_store) as f:
-        assert f["blowby"].maxshape == (None,) and f["blowby"].compression == "gzip"
-        assert f["p_interring"].maxshape[0] is None
+        # crash safety: HDF5 chunks inside one study chunk (2 samples), uncompressed
+        for name in ("blowby", "p_interring", "status", "sample_value", "converged"):
+            assert f[name].maxshape[0] is None and f[name].compression is None, name
+            assert 2 % f[name].chunks[0] == 0, name
+        assert h5py.check_string_dtype(f["status"].dtype).encoding == "utf-8"
+        assert len(f["chunk_sha256"][()]) == 3
     # the tolerance band holds: every CR gap within 0.3 +/- 0.1 mm
     v = ds["sample_value"].sel(parameter="rings.CR.end_gap").values
     assert (v >= 0.2e-3).all() and (v <= 0.4e-3).all()
@@ -172,7 +178,7 @@ def test_grid_design_full_factorial(base, tmp_path):
                         "--x", "liner.surface.sigma", "--y", "rings.SR.end_gap", "-o",
                         str(tmp_path / "plots")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert "l/min" in r.stdout and (tmp_path / "plots").glob("heatmap_*.png")
+    assert "l/min" in r.stdout and list((tmp_path / "plots").glob("heatmap_*.png"))
 
 
 def test_saltelli_study_writes_sobol_indices(base, tmp_path):
@@ -213,7 +219,6 @@ def test_scripts_on_the_store_and_missing_variables(lhs_store, tmp_path):
         r = subprocess.run([sys.executable, str(ROOT / "scripts" / script), str(lhs_store),
                             "-o", str(plots)], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
-    assert "P5 = " in r.stdout or (plots / "hist_blowby.png").exists()
     assert (plots / "hist_blowby.png").exists() and (plots / "scatter_blowby.png").exists()
     with h5py.File(lhs_store) as f:
         y = f["blowby"][()]
@@ -464,12 +469,48 @@ def test_several_operating_points(tmp_path):
     assert not np.array_equal(bb[0::2], bb[1::2])       # the points differ
 
 
-def test_ringsim_study_subcommand_when_wired(base, tmp_path, capsys):
-    ap = cli.build_parser()
-    sub = next(a for a in ap._actions if a.dest == "command")
-    if "study" not in sub.choices:
-        pytest.skip("ringsim study is not registered in ringsim_ti/cli.py yet")
+def test_ringsim_study_subcommand(base, tmp_path, capsys):
     path = write_study(tmp_path, base, LHS)
     assert cli.main(["study", str(path), "-o", str(tmp_path / "o.h5"), "-q"]) == 0
     assert "wrote" in capsys.readouterr().out
     assert cli.main(["study", str(path), "-o", str(tmp_path / "x.h5"), "--samples", "0"]) == 2
+
+
+def test_huge_design_is_refused_with_its_limit(base, tmp_path, capsys):
+    """A design whose table and store do not fit the memory budget is one line naming
+    the largest sample count that fits; nothing is sampled or written."""
+    path = write_study(tmp_path, base, LHS.replace("samples = 5", "samples = 1000000000000"))
+    out = tmp_path / "huge.h5"
+    rc = study_main([str(path), "-o", str(out), "-q"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert "design.samples = 1000000000000" in err and "of memory, more than the budget" in err
+    assert not out.exists()
+    # with --max-memory the limit is that budget's, and exactly its boundary
+    rc = study_main([str(path), "-o", str(out), "-q", "--max-memory", "1MB"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "1 MB (--max-memory)" in err
+    limit = int(re.search(r"at most (\d+) for this study", err).group(1))
+    assert 10 < limit and limit * 3 * 8 < 10 ** 6       # the sample table alone fits
+    assert load_study(path, samples=limit, max_memory=10 ** 6).n_samples == limit
+    with pytest.raises(InputError, match=f"--samples = {limit + 1}: .*at most {limit} "):
+        load_study(path, samples=limit + 1, max_memory=10 ** 6)
+    # a Saltelli design runs N (d + 2) rows, a grid the product of its levels
+    salt = write_study(tmp_path, base, LHS.replace("latin_hypercube", "saltelli"), "salt.toml")
+    with pytest.raises(InputError, match=f"at most {limit // 5} "):
+        load_study(salt, samples=limit // 5 + 1, max_memory=10 ** 6)
+    grid = write_study(tmp_path, base, """
+    [design]
+    kind = "grid"
+    levels = 100000
+    [parameters."rings.CR.end_gap"]
+    distribution = "uniform"
+    lower = 0.2e-3
+    upper = 0.4e-3
+    [parameters."rings.SR.end_gap"]
+    distribution = "uniform"
+    lower = 0.35e-3
+    upper = 0.55e-3
+    """, "grid.toml")
+    with pytest.raises(InputError, match=r"design \(grid size\) = 10000000000: "):
+        load_study(grid)

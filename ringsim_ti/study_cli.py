@@ -1,0 +1,122 @@
+"""``ringsim study``: the command line of studies (also ``python -m ringsim_ti.study``).
+
+Exit codes: 0 all cases ok, 1 some cases failed, 2 bad input (one line
+``ringsim: error: ...``, nothing written), 130 interrupted (the store keeps
+every finished chunk; ``--resume`` continues it).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from .errors import InputError
+from .outpath import check_output_path
+from .study_file import load_study
+from .study_memory import parse_bytes
+from .study_runner import run_study, stored_design
+from .study_summary import summary
+
+
+def add_study_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``ringsim study`` on the CLI's subparsers."""
+    p = subparsers.add_parser(
+        "study", help="run a tolerance study or parameter scan of a case file",
+        description="Run a study file (design x varied case fields) as chunked model batches "
+                    "into a resumable HDF5 study store.")
+    p.add_argument("study", type=Path, help="study file (TOML)")
+    p.add_argument("-o", "--output", type=Path, default=None,
+                   help="study store (HDF5); default <study>.h5 in the working directory")
+    p.add_argument("--samples", type=int, default=None, help="number of samples N (overrides "
+                   "[design] samples; for saltelli the base N)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (overrides [design] seed)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted store: its finished chunks are verified "
+                        "(checksums) and kept, damaged and missing ones computed")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing file at -o with a new study")
+    p.add_argument("--max-memory", default=None, metavar="BYTES",
+                   help="memory budget of one model batch and of the design, e.g. 2GB or "
+                        "512MiB (default 25 %% of the physical memory)")
+    p.add_argument("--chunk-samples", type=int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--traces", action="store_true",
+                   help="also store the crank-resolved traces of every case (large)")
+    p.add_argument("--arch", default="cpu", choices=("cpu", "gpu", "cuda", "vulkan", "metal"),
+                   help="Taichi backend (default cpu)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or chunk log")
+    p.set_defaults(func=run_study_cli)
+    return p
+
+
+def run_study_cli(args) -> int:
+    """``ringsim study``: 0 all cases ok, 1 some failed, 130 interrupted (InputError -> caller)."""
+    out = args.output or Path(args.study.stem + ".h5")
+    if args.resume and args.force:
+        raise InputError("--force", "--force", True, "not together with --resume",
+                         "--resume to continue the store, or --force to start it again")
+    # an existing store is what --resume continues; otherwise it is replaced only by --force
+    check_output_path(out, "-o", force=args.force or args.resume, replace_store=False)
+    max_memory = parse_bytes(args.max_memory) if args.max_memory is not None else None
+    if args.chunk_samples is not None and args.chunk_samples < 1:
+        raise InputError("--chunk-samples", "chunk_samples", args.chunk_samples, "out of range",
+                         ">= 1")
+    samples, seed = args.samples, args.seed
+    if args.resume and (samples is None or seed is None):
+        stored = stored_design(out)       # resume with the interrupted run's --samples/--seed
+        if stored is not None:
+            if samples is None and stored.get("kind") != "grid":
+                samples = stored.get("samples")
+            seed = stored.get("seed") if seed is None else seed
+    study = load_study(args.study, samples=samples, seed=seed, max_memory=max_memory)
+    _refuse_inputs_as_output(out, study)
+    log = None
+    if not args.quiet and not sys.stderr.isatty():
+        def log(line):
+            print(f"ringsim study: {line}", file=sys.stderr, flush=True)
+    try:
+        res = run_study(study, out, resume=args.resume, force=args.force, max_memory=max_memory,
+                        chunk_samples=args.chunk_samples, traces=args.traces, arch=args.arch,
+                        quiet=args.quiet, log=log)
+    except KeyboardInterrupt:
+        print(f"ringsim study: interrupted; {out} holds every finished chunk; continue with "
+              f"--resume", file=sys.stderr)
+        return 130
+    print(summary(out))
+    print(f"\nwrote {out} ({res.n_cases} cases = {study.n_samples} samples x "
+          f"{len(study.operating_points)} operating point(s), {res.n_failed} failed; "
+          f"{res.chunks_run} of {res.n_chunks} chunks of {res.chunk_samples} samples run now"
+          + (f", {res.chunks_damaged} of them found damaged" if res.chunks_damaged else "")
+          + f"; {res.elapsed_s:.1f} s)")
+    return 0 if res.n_failed == 0 else 1
+
+
+def _refuse_inputs_as_output(out: Path, study) -> None:
+    """-o must not name an input of the study (even with --force): replacing it would
+    destroy what the study is computed from."""
+    if not os.path.lexists(out):
+        return
+    from .case import resolve_cases
+
+    inputs = [study.file, study.base] + [c.trace_path() for c in resolve_cases(study.base)]
+    for path in inputs:
+        try:
+            same = os.path.samefile(out, path)
+        except OSError:
+            continue
+        if same:
+            raise InputError("-o", "output", str(out), f"is an input of this study ({path})",
+                             "a new file, or the study's own store")
+
+
+def main(argv=None) -> int:
+    """``python -m ringsim_ti.study STUDY.toml ...`` (same as ``ringsim study``)."""
+    ap = argparse.ArgumentParser(prog="ringsim")
+    sub = ap.add_subparsers(dest="command", required=True)
+    add_study_parser(sub)
+    args = ap.parse_args(["study", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return args.func(args)
+    except InputError as exc:
+        print(f"ringsim: error: {exc.message()}", file=sys.stderr)
+        return 2

@@ -131,6 +131,9 @@ def _report(request):
         lines.append(f"  {family:6s} " + ", ".join(f"{k}: {v}" for k, v in sorted(tally.items())))
     total = sum((t for t in TALLY.values()), Counter())
     lines.append("  total  " + ", ".join(f"{k}: {v}" for k, v in sorted(total.items())))
+    bad = {k: sum(v for c, v in total.items() if c.endswith(k)) for k in ("traceback", "hang")}
+    lines.append(f"  tracebacks: {bad['traceback']}, hangs: {bad['hang']}, check valid but run "
+                 f"rejects: {total['check valid, run rejects']}")
     capture = request.config.pluginmanager.getplugin("capturemanager")
     with capture.global_and_fixture_disabled() if capture else contextlib.nullcontext():
         for line in lines:

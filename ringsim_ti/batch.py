@@ -192,40 +192,48 @@ def physical_memory_bytes() -> int:
         return 8 * 10 ** 9
 
 
-def memory_terms(cases: list[Case]) -> dict[str, np.ndarray]:
-    """Estimated memory [bytes] of each case in one batch, by the field that sizes it:
-    ``numerics.crank_step`` (the crank-resolved traces: pressures, flows, seating; for
-    the coupled pack also the face and oil traces, the limit-cycle window of max_period
-    + 1 cycles and the per-ring results), ``numerics.liner_node_spacing`` (the liner
-    film, viscosity, temperature, start film and positions over the ring travel) and
-    ``numerics.profile_nodes`` (each face's film state and work rows). The liner and
-    face arrays are padded to the batch's largest grid."""
+LINER_ARRAYS = 5   # liner film, viscosity, temperature, start film, returned film
+
+
+def case_sizes(case: Case) -> tuple[int, int, int]:
+    """Floats one case holds, by the field that sizes them: (crank-resolved floats
+    (``numerics.crank_step``: pressures, flows, seating, the trace tables; for the coupled
+    pack also the face and oil traces, the limit-cycle window of max_period + 1 cycles
+    and the per-ring results), liner nodes (``numerics.liner_node_spacing`` over the ring
+    travel, each holding LINER_ARRAYS floats), face rows per film node
+    (``numerics.profile_nodes``: each face's film state and work rows))."""
     from .kernels.reynolds import N_FILM, N_WK
     from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
 
-    steps, liner, faces = [], [], []
-    nz_max = nodes_max = 0
-    for c in cases:
-        n_rings = len(c.rings)
-        n_vol = 2 * (n_rings - 1) - 1
-        rows = n_vol + n_rings + 4
-        n_faces = 0
-        if c.numerics.physics == "ring_pack":
-            k = c.numerics.max_period
-            n_faces = sum(2 if r.blade_height > 0 else 1 for r in c.rings.values())
-            rows += ((1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings
-                     + (k + 1) * n_vol + 2 * k)
-            span = (c.engine.stroke * 1.002 + sum(c.piston.land_height)
-                    + 2 * sum(r.height for r in c.rings.values()))
-            nz_max = max(nz_max, int(span / c.numerics.liner_node_spacing) + 6)
-            nodes_max = max(nodes_max, c.numerics.profile_nodes)
-        steps.append(rows * round(720.0 / c.numerics.crank_step) + 2 * TABLE_POINTS)
-        liner.append(5 if n_faces else 0)
-        faces.append(n_faces * (N_FILM + N_WK))
+    n_rings = len(case.rings)
+    n_vol = 2 * (n_rings - 1) - 1
+    rows = n_vol + n_rings + 4
+    liner_nodes = face_rows = 0
+    if case.numerics.physics == "ring_pack":
+        k = case.numerics.max_period
+        n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
+        rows += ((1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings
+                 + (k + 1) * n_vol + 2 * k)
+        span = (case.engine.stroke * 1.002 + sum(case.piston.land_height)
+                + 2 * sum(r.height for r in case.rings.values()))
+        liner_nodes = int(span / case.numerics.liner_node_spacing) + 6
+        face_rows = n_faces * (N_FILM + N_WK)
+    crank = rows * int(round(720.0 / case.numerics.crank_step)) + 2 * TABLE_POINTS
+    return crank, liner_nodes, face_rows
+
+
+def memory_terms(cases: list[Case]) -> dict[str, np.ndarray]:
+    """Estimated memory [bytes] of each case in one batch, by the field that sizes it
+    (:func:`case_sizes`); the liner and face arrays are padded to the batch's largest
+    grid."""
+    sizes = np.array([case_sizes(c) for c in cases], dtype=float).reshape(-1, 3)
+    nz_max = sizes[:, 1].max(initial=0.0)
+    nodes_max = max((c.numerics.profile_nodes for c in cases
+                     if c.numerics.physics == "ring_pack"), default=0)
     scale = 8 * MEMORY_SAFETY
-    return {"numerics.crank_step": scale * np.array(steps, dtype=float),
-            "numerics.liner_node_spacing": scale * nz_max * np.array(liner, dtype=float),
-            "numerics.profile_nodes": scale * nodes_max * np.array(faces, dtype=float)}
+    return {"numerics.crank_step": scale * sizes[:, 0],
+            "numerics.liner_node_spacing": scale * nz_max * LINER_ARRAYS * (sizes[:, 1] > 0),
+            "numerics.profile_nodes": scale * nodes_max * sizes[:, 2]}
 
 
 def _gb(n: float) -> str:

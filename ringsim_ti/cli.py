@@ -35,21 +35,6 @@ def _add_force_arg(p: argparse.ArgumentParser) -> None:
                    help="replace an existing -o file even if it is not a ringsim store")
 
 
-def _refuse_inputs_as_output(out: Path, inputs: list[Path]) -> None:
-    """-o must not name an input of the run (the case file, a trace), even with --force:
-    the run would destroy what it is computed from."""
-    if not os.path.lexists(out):
-        return
-    for p in inputs:
-        try:
-            same = os.path.samefile(out, p)
-        except OSError:
-            continue
-        if same:
-            raise InputError("-o", "output", str(out), f"is an input of this run ({p})",
-                             "a new file or a ringsim store")
-
-
 def _probe_writable(out: Path) -> None:
     """Create and remove a file beside ``out``: permissions alone do not tell (root
     passes every access check, /proc and read-only mounts refuse the write), and a run
@@ -70,13 +55,13 @@ def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool):
     output None: not checked (``check`` without ``-o``)."""
     from .batch import check_batch
     from .case import resolve_cases
-    from .outpath import check_output_path
+    from .outpath import check_output_path, refuse_inputs_as_output
 
     cases = resolve_cases(case, sets)
     batch = check_batch(cases)           # shared settings, memory, every trace file
     if output is not None:
         output = check_output_path(output, "-o", force=force)
-        _refuse_inputs_as_output(output, [case] + [c.trace_path() for c in cases])
+        refuse_inputs_as_output(output, [case] + [c.trace_path() for c in cases])
         _probe_writable(output)
     return cases, batch, output
 

@@ -71,3 +71,19 @@ def check_output_path(path: Path, option: str = "-o", force: bool = False,
         if not os.access(path, os.W_OK):
             raise InputError(option, "output", text, "is not writable", "a writable file")
     return path
+
+
+def refuse_inputs_as_output(out: Path, inputs: list[Path], what: str = "this run",
+                            allowed: str = "a new file or a ringsim store") -> None:
+    """InputError when ``out`` is one of ``inputs`` (the case or study file, a trace),
+    even with --force: replacing it would destroy what the run is computed from."""
+    if not os.path.lexists(out):
+        return
+    for path in inputs:
+        try:
+            same = os.path.samefile(out, path)
+        except OSError:
+            continue
+        if same:
+            raise InputError("-o", "output", str(out), f"is an input of {what} ({path})",
+                             allowed)

@@ -92,21 +92,14 @@ def run_study_cli(args) -> int:
 
 
 def _refuse_inputs_as_output(out: Path, study) -> None:
-    """-o must not name an input of the study (even with --force): replacing it would
-    destroy what the study is computed from."""
+    """-o must not name an input of the study (even with --force)."""
     if not os.path.lexists(out):
         return
     from .case import resolve_cases
+    from .outpath import refuse_inputs_as_output
 
     inputs = [study.file, study.base] + [c.trace_path() for c in resolve_cases(study.base)]
-    for path in inputs:
-        try:
-            same = os.path.samefile(out, path)
-        except OSError:
-            continue
-        if same:
-            raise InputError("-o", "output", str(out), f"is an input of this study ({path})",
-                             "a new file, or the study's own store")
+    refuse_inputs_as_output(out, inputs, "this study", "a new file, or the study's own store")
 
 
 def main(argv=None) -> int:

@@ -65,25 +65,11 @@ def case_bytes(case: Case) -> int:
     grid (film, viscosity, temperature and the start and returned films over the piston's
     travel, the ring pack and one face height below it) and the face film arrays (state
     and work rows over the face nodes)."""
-    from .kernels.reynolds import N_FILM, N_WK
-    from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
-    from .traces import TABLE_POINTS
+    from .batch import LINER_ARRAYS, case_sizes
 
-    n_crank = int(round(720.0 / case.numerics.crank_step))
-    n_rings = len(case.rings)
-    n_volumes = 2 * (n_rings - 1) - 1
-    rows = n_volumes + n_rings + 4
-    other = 0
-    if case.numerics.physics == "ring_pack":
-        k = case.numerics.max_period
-        n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
-        rows += ((1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings
-                 + (k + 1) * n_volumes + 2 * k)
-        span = (case.engine.stroke * 1.002 + sum(case.piston.land_height)
-                + 2 * sum(r.height for r in case.rings.values()))
-        other = 5 * (int(span / case.numerics.liner_node_spacing) + 6) \
-            + n_faces * (N_FILM + N_WK) * case.numerics.profile_nodes
-    return int(BYTES_SAFETY * 8 * (rows * n_crank + 2 * TABLE_POINTS + other))
+    crank, liner_nodes, face_rows = case_sizes(case)
+    other = LINER_ARRAYS * liner_nodes + face_rows * case.numerics.profile_nodes
+    return int(BYTES_SAFETY * 8 * (crank + other))
 
 
 def chunk_samples_for(max_memory: int, per_case: int, n_points: int, n_samples: int) -> int:

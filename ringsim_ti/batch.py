@@ -23,7 +23,7 @@ import numpy as np
 from .case import Case
 from .constants import R_UNIVERSAL
 from .errors import InputError
-from .kernels import gasflow as gf
+from .kernels import gas_layout as gf    # Taichi-free: `check` imports no kernels
 from .traces import TABLE_POINTS, read_trace, resample_periodic
 
 
@@ -200,8 +200,10 @@ def memory_terms(cases: list[Case]) -> dict[str, np.ndarray]:
     film, viscosity, temperature, start film and positions over the ring travel) and
     ``numerics.profile_nodes`` (each face's film state and work rows). The liner and
     face arrays are padded to the batch's largest grid."""
-    from .kernels.reynolds import N_FILM, N_WK
-    from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
+    if any(c.numerics.physics == "ring_pack" for c in cases):
+        # only then: importing the coupled kernels costs ~0.3 s of a gas-flow `check`
+        from .kernels.reynolds import N_FILM, N_WK
+        from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
 
     steps, liner, faces = [], [], []
     nz_max = nodes_max = 0
@@ -221,7 +223,7 @@ def memory_terms(cases: list[Case]) -> dict[str, np.ndarray]:
             nodes_max = max(nodes_max, c.numerics.profile_nodes)
         steps.append(rows * round(720.0 / c.numerics.crank_step) + 2 * TABLE_POINTS)
         liner.append(5 if n_faces else 0)
-        faces.append(n_faces * (N_FILM + N_WK))
+        faces.append(n_faces * (N_FILM + N_WK) if n_faces else 0)
     scale = 8 * MEMORY_SAFETY
     return {"numerics.crank_step": scale * np.array(steps, dtype=float),
             "numerics.liner_node_spacing": scale * nz_max * np.array(liner, dtype=float),

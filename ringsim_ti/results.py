@@ -1,11 +1,15 @@
 """Run results -> store variables and the summary table (units on every number)."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .case import Case, case_to_dict, to_toml
-from .solver import GasResult
 from .store import Variable
+
+if TYPE_CHECKING:   # annotations only: `check` prints resolved_toml without the solver
+    from .solver import GasResult
 
 
 def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tuple[dict, dict]:

@@ -8,7 +8,9 @@ the numerics refuse): one line naming what failed, exit 2, no traceback.
 
 ``run`` does everything it can check before it simulates (the cases, every
 trace file, the settings the batch shares, its memory, the output path);
-``check`` does exactly the same and stops there.
+``check`` does exactly the same and stops there. ``run`` then probes ``--arch``
+(ringsim_ti.archprobe: an arch this machine lacks is an input error too) and,
+on a cold kernel cache, says once that it compiles (ringsim_ti.compile_notice).
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
+from .archprobe import ARCH_CHOICES, ARCH_HELP
 from .errors import InputError, one_line
 
 EXIT_INPUT = 2
@@ -115,13 +118,17 @@ def cmd_check(args) -> int:
 
 
 def cmd_run(args) -> int:
+    from .archprobe import resolve_arch
     from .case import read_text
+    from .compile_notice import announce_if_cold, mark_compiled
     from .model import run_model
     from .results import resolved_toml, summary_table
     from .store import write_store
 
     out = args.output or Path(args.case.stem + ".h5")
     cases, batch, out = prepare_run(args.case, args.sets, out, args.force)
+    # an arch this machine lacks is an input error before anything runs or is written
+    stamp = announce_if_cold(cases, resolve_arch(args.arch))
     case_text = read_text(args.case)
     bar = None
     if not args.quiet:
@@ -143,6 +150,7 @@ def cmd_run(args) -> int:
     finally:
         if bar is not None:
             bar.close()
+    mark_compiled(stamp)
     gas = result.gas
     coords, variables = result.store_contents()
     attrs = {
@@ -181,8 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="result store (HDF5); default <case>.h5 in the working directory; "
                         "an existing file is replaced only if it is a ringsim store")
     _add_force_arg(p)
-    p.add_argument("--arch", default="cpu", choices=("cpu", "gpu", "cuda", "vulkan", "metal"),
-                   help="Taichi backend (default cpu)")
+    p.add_argument("--arch", default="cpu", choices=ARCH_CHOICES, help=ARCH_HELP)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
 
@@ -201,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plot)
 
     from .film import add_film_parser
-    from .study import add_study_parser
+    from .study_cli import add_study_parser    # not .study: that imports every study module
 
     add_film_parser(sub)
     add_study_parser(sub)

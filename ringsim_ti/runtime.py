@@ -16,7 +16,10 @@ Options, and why:
 - ``log_level=ti.WARN`` and ``TI_SKIP_VERSION_CHECK``: clean CLI output, no
   network access at import.
 - ``arch``: ``"cpu"`` by default; ``"gpu"``/``"cuda"``/``"vulkan"`` run the same
-  kernels on an accelerator.
+  kernels on an accelerator. Any other arch than cpu is first probed in a child
+  process (:mod:`ringsim_ti.archprobe`): an arch this machine lacks raises
+  InputError here instead of crashing ``ti.init`` or falling back to the CPU,
+  and ``gpu`` starts the concrete arch the probe found (cuda, else vulkan).
 """
 from __future__ import annotations
 
@@ -29,7 +32,7 @@ os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("TI_ENABLE_TORCH", "0")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
 
-_state: dict = {"arch": None}
+_state: dict = {"arch": None, "taichi_arch": None}
 
 ARCHS = ("cpu", "gpu", "cuda", "vulkan", "metal")
 
@@ -44,26 +47,41 @@ def cache_dir() -> Path:
 
 
 def init_taichi(arch: str = "cpu", cpu_threads: int | None = None) -> str:
-    """Initialise Taichi once for this process and return the arch in use.
+    """Initialise Taichi once for this process and return the arch requested.
 
     A second call with the same arch is a no-op. A call with another arch
-    raises, because re-initialising would invalidate live fields.
+    raises, because re-initialising would invalidate live fields. An arch this
+    machine cannot run raises InputError before Taichi starts (archprobe).
     """
-    if _state["arch"] is not None:
-        if arch != _state["arch"]:
-            raise RuntimeError(
-                f"Taichi already initialised for arch {_state['arch']!r}; "
-                f"cannot switch to {arch!r} in the same process"
-            )
-        return _state["arch"]
     if arch not in ARCHS:
         raise ValueError(f"unknown arch {arch!r} (allowed: {', '.join(ARCHS)})")
+    if _state["arch"] == arch:
+        return arch
+    from .archprobe import resolve_arch
+
+    # probed before the "already initialised" check: an unavailable arch is the
+    # user's input error whatever this process ran before
+    taichi_arch = resolve_arch(arch)
+    if _state["taichi_arch"] == taichi_arch:     # e.g. "gpu" after "cuda": same backend
+        return arch
+    if _state["arch"] is not None:
+        raise RuntimeError(
+            f"Taichi already initialised for arch {_state['arch']!r}; "
+            f"cannot switch to {arch!r} in the same process"
+        )
+    _start_taichi(taichi_arch, cpu_threads)
+    _state["arch"], _state["taichi_arch"] = arch, taichi_arch
+    return arch
+
+
+def _start_taichi(taichi_arch: str, cpu_threads: int | None) -> None:
+    """ti.init with the package's options (see the module docstring)."""
     import taichi as ti
 
     path = cache_dir()
     path.mkdir(parents=True, exist_ok=True)
     kwargs = dict(
-        arch=getattr(ti, arch),
+        arch=getattr(ti, taichi_arch),
         default_fp=ti.f64,
         default_ip=ti.i32,
         offline_cache=True,
@@ -76,10 +94,10 @@ def init_taichi(arch: str = "cpu", cpu_threads: int | None = None) -> str:
     # CLI's stdout for results only.
     with contextlib.redirect_stdout(io.StringIO()):
         ti.init(**kwargs)
-    _state["arch"] = arch
-    return arch
 
 
 def current_arch() -> str | None:
-    """The arch Taichi was initialised with, or None before the first init."""
-    return _state["arch"]
+    """The arch Taichi was initialised with, or None before the first init.
+
+    The concrete one: "cuda" or "vulkan" after a request for "gpu"."""
+    return _state["taichi_arch"]

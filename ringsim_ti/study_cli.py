@@ -11,12 +11,9 @@ import os
 import sys
 from pathlib import Path
 
+from .archprobe import ARCH_CHOICES, ARCH_HELP, resolve_arch
+from .compile_notice import mark_compiled
 from .errors import InputError
-from .outpath import check_output_path
-from .study_file import load_study
-from .study_memory import parse_bytes
-from .study_runner import run_study, stored_design
-from .study_summary import summary
 
 
 def add_study_parser(subparsers) -> argparse.ArgumentParser:
@@ -42,8 +39,7 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--chunk-samples", type=int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--traces", action="store_true",
                    help="also store the crank-resolved traces of every case (large)")
-    p.add_argument("--arch", default="cpu", choices=("cpu", "gpu", "cuda", "vulkan", "metal"),
-                   help="Taichi backend (default cpu)")
+    p.add_argument("--arch", default="cpu", choices=ARCH_CHOICES, help=ARCH_HELP)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or chunk log")
     p.set_defaults(func=run_study_cli)
     return p
@@ -51,6 +47,14 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
 
 def run_study_cli(args) -> int:
     """``ringsim study``: 0 all cases ok, 1 some failed, 130 interrupted (InputError -> caller)."""
+    # imported here, not at module level: `ringsim --help` and `ringsim run` build this
+    # parser too, and need none of the study machinery (case loader, h5py, samplers)
+    from .outpath import check_output_path
+    from .study_file import load_study
+    from .study_memory import parse_bytes
+    from .study_runner import run_study, stored_design
+    from .study_summary import summary
+
     out = args.output or Path(args.study.stem + ".h5")
     if args.resume and args.force:
         raise InputError("--force", "--force", True, "not together with --resume",
@@ -70,6 +74,7 @@ def run_study_cli(args) -> int:
             seed = stored.get("seed") if seed is None else seed
     study = load_study(args.study, samples=samples, seed=seed, max_memory=max_memory)
     _refuse_inputs_as_output(out, study)
+    stamp = _announce_if_cold(study, resolve_arch(args.arch))   # before the store exists
     log = None
     if not args.quiet and not sys.stderr.isatty():
         def log(line):
@@ -88,7 +93,17 @@ def run_study_cli(args) -> int:
           f"{res.chunks_run} of {res.n_chunks} chunks of {res.chunk_samples} samples run now"
           + (f", {res.chunks_damaged} of them found damaged" if res.chunks_damaged else "")
           + f"; {res.elapsed_s:.1f} s)")
+    if res.chunks_run:             # kernels were compiled (a finished store runs none)
+        mark_compiled(stamp)
     return 0 if res.n_failed == 0 else 1
+
+
+def _announce_if_cold(study, taichi_arch: str):
+    """The compile notice (ringsim_ti.compile_notice) for the study's base cases."""
+    from .case import resolve_cases
+    from .compile_notice import announce_if_cold
+
+    return announce_if_cold(resolve_cases(study.base), taichi_arch)
 
 
 def _refuse_inputs_as_output(out: Path, study) -> None:

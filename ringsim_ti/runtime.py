@@ -94,6 +94,23 @@ def _start_taichi(taichi_arch: str, cpu_threads: int | None) -> None:
     # CLI's stdout for results only.
     with contextlib.redirect_stdout(io.StringIO()):
         ti.init(**kwargs)
+    if taichi_arch != "cpu":
+        _check_started_on(taichi_arch)
+
+
+def _check_started_on(taichi_arch: str) -> None:
+    """InputError if Taichi fell back after all (the device went away, or filled up,
+    between the probe and this start): the run must not go on on the CPU unasked."""
+    import taichi as ti
+    from taichi._lib import core
+
+    actual = core.arch_name(ti.lang.impl.current_cfg().arch)
+    if actual != taichi_arch:
+        from .errors import InputError
+
+        ti.reset()
+        raise InputError("--arch", "arch", taichi_arch, f"Taichi started on {actual} instead",
+                         "cpu")
 
 
 def current_arch() -> str | None:

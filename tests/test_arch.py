@@ -149,3 +149,34 @@ def test_metal_real_probe(capsys, tmp_path, monkeypatch):
     out_dir.mkdir()
     _assert_arch_error(capsys, ["run", str(case), "-o", str(out_dir / "r.h5"), "--arch",
                                 "metal"], "metal", out_dir / "r.h5")
+
+
+def test_fallback_after_a_passing_probe_is_caught_at_start(tmp_path):
+    """The device may go between probe and start: init_taichi checks the arch Taichi
+    started on. In a child process (this one's Taichi runtime is the session's)."""
+    import os
+    import subprocess
+    import sys
+
+    from helpers import ROOT
+
+    code = ("from ringsim_ti import archprobe, runtime\n"
+            "from ringsim_ti.errors import InputError\n"
+            "archprobe._cache['cuda'] = archprobe.ProbeResult('cuda', 'cuda')  # probe: yes\n"
+            "import taichi as ti\n"
+            "real_init = ti.init\n"
+            "ti.init = lambda **kw: real_init(**dict(kw, arch=ti.cpu))  # starts on the cpu\n"
+            "try:\n"
+            "    runtime.init_taichi('cuda')\n"
+            "except InputError as exc:\n"
+            "    print('ERR', exc.message())\n"
+            "started = runtime.init_taichi('cpu')\n"
+            "print('STATE', started, runtime.current_arch())\n")
+    env = dict(os.environ, RINGSIM_TI_CACHE=str(tmp_path),
+               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "ERR --arch: arch = 'cuda': Taichi started on x64 instead" in r.stdout or \
+        "ERR --arch: arch = 'cuda': Taichi started on arm64 instead" in r.stdout, r.stdout
+    assert "STATE cpu cpu" in r.stdout          # the process can still start on the cpu

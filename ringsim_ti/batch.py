@@ -23,7 +23,7 @@ import numpy as np
 from .case import Case
 from .constants import R_UNIVERSAL
 from .errors import InputError
-from .kernels import gasflow as gf
+from .kernels import gas_layout as gf    # Taichi-free: `check` imports no kernels
 from .traces import TABLE_POINTS, read_trace, resample_periodic
 
 
@@ -202,14 +202,15 @@ def case_sizes(case: Case) -> tuple[int, int, int]:
     and the per-ring results), liner nodes (``numerics.liner_node_spacing`` over the ring
     travel, each holding LINER_ARRAYS floats), face rows per film node
     (``numerics.profile_nodes``: each face's film state and work rows))."""
-    from .kernels.reynolds import N_FILM, N_WK
-    from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
-
     n_rings = len(case.rings)
     n_vol = 2 * (n_rings - 1) - 1
     rows = n_vol + n_rings + 4
     liner_nodes = face_rows = 0
     if case.numerics.physics == "ring_pack":
+        # imported only here: the coupled kernels cost ~0.3 s of a gas-flow `check`
+        from .kernels.reynolds import N_FILM, N_WK
+        from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
+
         k = case.numerics.max_period
         n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
         rows += ((1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings

@@ -15,9 +15,25 @@ powers of h, so Newton is far better behaved in ln h), keep a bracket
 decreases with the gap), bisect whenever the Newton step leaves the bracket
 or the derivative is not negative, and halve the case's damping factor when
 a step does not reduce |residual| (restored gradually after good steps).
-The Newton residual is ln(W/W_load) with W = W_hd + W_ct + W_gas, nearly
-linear in ln h for the power-law-like loads (3-6 iterations from a guess off
-by a factor 4); convergence: |W - W_load| <= tol_f W_load.
+The Newton residual is f(u) = ln(W/W_load) with W = W_hd + W_ct + W_gas,
+nearly linear in ln h for the power-law-like loads (3-6 iterations from a
+guess off by a factor 4); convergence: |W - W_load| <= tol_f W_load.
+
+The derivative (our change to the thesis's scheme, which pays a second film
+solve per iteration for the difference quotient): from the second iteration
+on the secant through the last two iterates,
+
+    f'(u_k) ~ (f(u_k) - f(u_(k-1))) / (u_k - u_(k-1)),
+
+and for the first the slope the last search of the same face ended with
+(the full-cycle solver carries it from the previous crank step: the film
+changes little over a step), or, where none is at hand (slope0 not
+negative: the first step of a run), the one-sided difference
+(f(u + du_fd) - f(u)) / du_fd. Each iteration then costs one film solve
+instead of two; the secant converges superlinearly (order 1.6) where the
+residual is smooth, and the bracket, bisection and damping safeguards and
+the convergence criteria are those of the Newton, so the converged gap
+differs from the difference-Newton's only within the tolerance.
 
 Full-cycle use: the film of :mod:`reynolds` carries its own time term
 (par P_RDT, the content of the previous crank step), so every trial gap gets
@@ -61,7 +77,9 @@ R_PASSES = 8     # active-set passes over all film solves [-]
 R_FRES = 9       # relative force residual (W_hd + W_ct - W_load)/W_load [-]
 R_DAMP = 10      # final damping factor [-]
 R_WGAS = 11      # gas load int p_gas dx on the face [N/m]
-N_RES = 12
+R_SLOPE = 12     # last slope estimate d ln W / d ln h_min [-] (carried to the next search)
+R_SOLVES = 13    # film solves of the search [-]
+N_RES = 14
 
 FORCE_SANITY = 1.0e-2  # largest force residual accepted with the step criterion [-]
 BISECTION_TAIL = 64    # bisections allowed after max_iter Newton iterations (halve the
@@ -103,27 +121,63 @@ def face_forces(c, hmin, par: ti.template(), prof: ti.template(), tab: ti.templa
 
 
 @ti.func
+def _newton_update(u, f, slope, damp, lo, hi, since, width_ref, bisect_only):
+    """Next iterate of the safeguarded Newton step u - damp f / slope: Vector(u_new, since,
+    width_ref). Bisection of [lo, hi] when the slope is not negative (the total force
+    falls with the gap, so a rising chord means a kinked or jumping load), when the step
+    leaves the bracket, when three Newton steps did not halve the bracket (a noisy or
+    kinked load curve) or in the bisection tail (bisect_only = 1)."""
+    n_since = since   # local copies: the arguments stay untouched
+    width = width_ref
+    u_new = 0.5 * (lo + hi)
+    newton_ok = 0
+    if slope < 0.0:
+        cand = u - damp * f / slope
+        if cand > lo and cand < hi:
+            u_new = cand
+            newton_ok = 1
+    if newton_ok == 1:
+        n_since = n_since + 1
+        if n_since >= 3 and hi - lo > 0.5 * width:
+            u_new = 0.5 * (lo + hi)
+            newton_ok = 0
+    if bisect_only == 1:
+        u_new = 0.5 * (lo + hi)
+        newton_ok = 0
+    if newton_ok == 0:
+        n_since = 0
+        width = hi - lo
+    return ti.Vector([u_new, 1.0 * n_since, width])
+
+
+@ti.func
 def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template(), tab: ti.template(),
                      film: ti.template(), wk: ti.template(), out: ti.template(), res: ti.template(),
-                     tol_f, max_iter, damping, h_lo, h_hi, du_fd, max_passes):
-    """Damped, bracketed Newton on ln h_min for W_hd + W_ct + W_gas = w_load [N/m] of row c.
+                     tol_f, max_iter, damping, h_lo, h_hi, du_fd, max_passes, slope0):
+    """Damped, bracketed secant-Newton on ln h_min for W_hd + W_ct + W_gas = w_load [N/m] of row c.
 
     h_guess: start [m]; [h_lo, h_hi]: search interval [m]; tol_f: relative
     force tolerance [-]; max_iter: Newton iteration limit, after which up to
     BISECTION_TAIL bisections of the bracket finish the search; damping: initial
     (and largest) damping factor in (0, 1]; du_fd: step in ln h of the
-    one-sided difference derivative [-]; max_passes: active-set pass limit of a
-    film solve. Writes res[c, R_*] and leaves film, wk, out at the final h_min.
-    Returns the iteration count.
+    one-sided difference derivative of the first iteration when slope0 is not
+    negative [-]; slope0: d ln W / d ln h_min carried from the last search of
+    this face (the full-cycle solver's previous crank step), used for the first
+    Newton step when negative; max_passes: active-set pass limit of a film
+    solve. Writes res[c, R_*] (R_SLOPE: the last slope estimate, to carry) and
+    leaves film, wk, out at the final h_min. Returns the iteration count.
     """
     lo = ti.log(h_lo)
     hi = ti.log(h_hi)
     u = ti.min(ti.max(ti.log(h_guess), lo), hi)
     damp = damping
     passes = 0.0
+    solves = 0
     f = 0.0        # residual ln(W/W_load) at u
     w_rel = 0.0    # relative force residual (W - W_load)/W_load at u
     f_old = 0.0    # residual at the previous iterate
+    u_old = u      # the previous iterate
+    slope = slope0  # d f / d u for the next step (not negative: none yet)
     w_ct = 0.0
     w_ct_u = 0.0   # contact load at u (the fd evaluation overwrites w_ct)
     small_step = 0  # last Newton update of ln h below tol_f
@@ -133,10 +187,10 @@ def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template()
     it = 0
     conv = 0
     n = node_count(c, par)
-    # One film solve per pass, alternating "base at u" (stage 0) and "difference
-    # point u + du_fd" (stage 1): a single inlined call site keeps the compiled
-    # kernel small. An odd pass count ends on a base evaluation, so film, wk and
-    # out always describe the returned h_min.
+    # One film solve per pass: "base at u" (stage 0) and, only where no slope is at
+    # hand (first iteration without a carried slope), "difference point u + du_fd"
+    # (stage 1); a single inlined call site keeps the compiled kernel small. Every
+    # search ends on a base evaluation, so film, wk and out describe the returned h_min.
     stage = 0
     for k in range(2 * (max_iter + BISECTION_TAIL) + 1):
         x = u
@@ -146,10 +200,12 @@ def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template()
         w_hd = film_solve(c, ti.exp(x), par, prof, film, wk, out, max_passes) + out[c, O_WGAS]
         w_ct = contact_load(c, ti.exp(x), n, par, prof, tab)
         passes = passes + out[c, O_PASSES]
+        solves = solves + 1
         # residual ln(W/W_load): loads go like powers of h, so it is nearly
         # linear in u = ln h and Newton converges in a few steps from far away
         # (the floor keeps it finite for an empty film without contact)
         val = ti.log(ti.max(w_hd + w_ct, 1.0e-300 * w_load) / w_load)
+        take_step = 0
         if stage == 0:
             f = val
             w_rel = (w_hd + w_ct - w_load) / w_load
@@ -180,34 +236,29 @@ def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template()
                 lo = u
             else:
                 hi = u
-            stage = 1
+            if it > 0 and u != u_old:
+                # secant through the last two iterates: the derivative without the
+                # second film solve per iteration (superlinear, order 1.6, where the
+                # residual is smooth; the safeguards catch the rest)
+                slope = (f - f_old) / (u - u_old)
+                take_step = 1
+            elif slope < 0.0:
+                take_step = 1   # first iteration: the slope carried from the last search
+            else:
+                stage = 1       # no slope at hand: one-sided difference (eq. 20-21)
         else:
-            dfdu = (val - f) / du_fd
-            u_new = 0.5 * (lo + hi)  # bisection unless the Newton step stays inside the bracket
-            newton_ok = 0
-            if dfdu < 0.0:
-                cand = u - damp * f / dfdu
-                if cand > lo and cand < hi:
-                    u_new = cand
-                    newton_ok = 1
-            # safeguard: if three Newton steps did not halve the bracket (a noisy
-            # or kinked load curve), bisect
-            if newton_ok == 1:
-                since = since + 1
-                if since >= 3 and hi - lo > 0.5 * width_ref:
-                    u_new = 0.5 * (lo + hi)
-                    newton_ok = 0
-            if bisect_only == 1:
-                u_new = 0.5 * (lo + hi)
-                newton_ok = 0
-            if newton_ok == 0:
-                since = 0
-                width_ref = hi - lo
+            slope = (val - f) / du_fd
+            take_step = 1
+        if take_step == 1:
+            nu = _newton_update(u, f, slope, damp, lo, hi, since, width_ref, bisect_only)
+            since = ti.cast(nu[1], ti.i32)
+            width_ref = nu[2]
             f_old = f
+            u_old = u
             small_step = 0
-            if ti.abs(u_new - u) <= tol_f:
+            if ti.abs(nu[0] - u) <= tol_f:
                 small_step = 1
-            u = u_new
+            u = nu[0]
             it = it + 1
             stage = 0
     w_ct = w_ct_u
@@ -231,6 +282,8 @@ def equilibrium_face(c, w_load, h_guess, par: ti.template(), prof: ti.template()
     res[c, R_FRES] = w_rel
     res[c, R_DAMP] = damp
     res[c, R_WGAS] = out[c, O_WGAS]
+    res[c, R_SLOPE] = slope
+    res[c, R_SOLVES] = 1.0 * solves
     return it
 
 
@@ -245,11 +298,14 @@ def solve_equilibrium(w_load: ti.types.ndarray(dtype=ti.f64, ndim=1),
                       out: ti.types.ndarray(dtype=ti.f64, ndim=2),
                       res: ti.types.ndarray(dtype=ti.f64, ndim=2),
                       tol_f: ti.f64, max_iter: ti.i32, damping: ti.f64, h_lo: ti.f64, h_hi: ti.f64,
-                      du_fd: ti.f64, max_passes: ti.i32):
-    """Batch entry: equilibrium h_min of every row c for its load w_load[c] [N/m]."""
+                      du_fd: ti.f64, max_passes: ti.i32,
+                      slope0: ti.types.ndarray(dtype=ti.f64, ndim=1)):
+    """Batch entry: equilibrium h_min of every row c for its load w_load[c] [N/m], the first
+    Newton step from the slope slope0[c] (d ln W / d ln h_min) where negative, else from a
+    one-sided difference."""
     for c in range(w_load.shape[0]):
         equilibrium_face(c, w_load[c], h_guess[c], par, prof, tab, film, wk, out, res,
-                         tol_f, max_iter, damping, h_lo, h_hi, du_fd, max_passes)
+                         tol_f, max_iter, damping, h_lo, h_hi, du_fd, max_passes, slope0[c])
 
 
 @ti.kernel

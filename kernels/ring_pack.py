@@ -17,7 +17,9 @@ What it models
        behind the ring, eq. 27-28), balanced by the gas on the face, the
        mass-conserving oil film (:mod:`reynolds`, with the step's time term)
        and asperity contact (:mod:`contact`), solved for the minimum gap by
-       the damped Newton of :mod:`equilibrium`; viscosity from the liner
+       the damped secant-Newton of :mod:`equilibrium` (its first step with
+       the slope d ln W / d ln h the face's search ended with at the last
+       step); viscosity from the liner
        temperature under the face (Vogel, eq. 133, tabulated on the liner
        nodes); then :func:`face_oil_balance`;
     3. evaporation from the free liner above the top ring, node by node
@@ -111,7 +113,9 @@ FS_SGN = 4           # direction of the liner relative to the face at the last s
 FS_HSUM = 5          # sum of ln(minimum gap / 1 m) over the cycle's steps
 FS_HMEAN_PREV = 6    # cycle mean of ln(minimum gap / 1 m) of the previous cycle
 FS_H_PREV = 7        # minimum gap of the step before the last [m] (the Newton start's trend)
-N_FACE_STATE = 8
+FS_SLOPE = 8         # d ln W / d ln h_min the last step's search ended with (its first Newton
+                     # step; 0: none, a difference quotient instead)
+N_FACE_STATE = 9
 
 # columns of lube[c, :] (per-case settings)
 LS_Z0 = 0            # position of liner node 0 [m]
@@ -159,7 +163,8 @@ TR_QIN = 13          # oil flux into the film at the leading edge [m^2/s]
 TR_QOUT = 14         # oil flux out of the film at the trailing edge [m^2/s]
 TR_CONTENT = 15      # oil held in the film [m^2]
 TR_POOL = 16         # pool ahead of the leading edge after the step [m^2]
-N_TRACE = 17
+TR_SOLVES = 17       # film solves of the equilibrium search
+N_TRACE = 18
 
 # columns of oil_trace[c, :, step] (per case)
 OT_THROW = 0         # oil thrown off the top face's leading edge into the chamber [kg/s]
@@ -436,6 +441,7 @@ def _face_record(c: ti.i32, f: ti.i32, r: ti.i32, step: ti.i32, n_steps: ti.i32,
     face_trace[c, f, TR_FILM, step] = fout[r, rs.O_FILM]
     face_trace[c, f, TR_ITER, step] = fres[r, eq.R_ITER]
     face_trace[c, f, TR_PASSES, step] = fres[r, eq.R_PASSES]
+    face_trace[c, f, TR_SOLVES, step] = fres[r, eq.R_SOLVES]
     face_trace[c, f, TR_QIN, step] = fout[r, rs.O_QIN]
     face_trace[c, f, TR_QOUT, step] = fout[r, rs.O_QOUT]
     face_trace[c, f, TR_CONTENT, step] = fout[r, rs.O_CONTENT]
@@ -516,8 +522,11 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
                             fwk, fout, fres, lube[c, LS_NEWTON_TOL],
                             ti.cast(lube[c, LS_NEWTON_MAXIT], ti.i32), lube[c, LS_DAMPING],
                             lube[c, LS_H_LO], lube[c, LS_H_HI], lube[c, LS_DU_FD],
-                            ti.cast(lube[c, LS_MAX_PASSES], ti.i32))
+                            ti.cast(lube[c, LS_MAX_PASSES], ti.i32), face_state[c, f, FS_SLOPE])
         h = fres[r, eq.R_HMIN]
+        # the load's slope in ln h changes little from step to step: the next search's
+        # first Newton step takes it instead of a second film solve
+        face_state[c, f, FS_SLOPE] = fres[r, eq.R_SLOPE]
         code = _face_failure(r, fres, fout)
         if code != 0 and ok == 1:
             ok = 0

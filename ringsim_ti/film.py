@@ -183,7 +183,8 @@ def solve_film(ring_height, crown_height, speed, load, viscosity, offset=0.0, oi
     res = np.zeros((B, equilibrium.N_RES))
     equilibrium.solve_equilibrium(np.ascontiguousarray(W.ravel(), dtype=np.float64), hg, par, prof,
                                   contact.f52_table(), film_state, wk, out, res, float(force_tol),
-                                  int(max_iter), float(damping), h_lo, h_hi, 1e-5, int(max_passes))
+                                  int(max_iter), float(damping), h_lo, h_hi, 1e-5, int(max_passes),
+                                  np.zeros(B))   # no carried slope: a difference quotient first
     E = equilibrium
     result = {
         "moft": res[:, E.R_HMIN], "x_inlet": out[:, rs.O_XIN], "x_outlet": out[:, rs.O_XOUT],

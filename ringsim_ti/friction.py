@@ -49,6 +49,7 @@ class LubeResult:
     newton_iterations_max: np.ndarray    # (B,)
     film_passes_mean: np.ndarray  # (B,) active-set passes per face and step
     film_passes_max: np.ndarray   # (B,)
+    film_solves_mean: np.ndarray  # (B,) film solves of the equilibrium search per face and step
     moft_change: np.ndarray       # (B,) last cycle's relative change of the minimum films
     liner_film: np.ndarray        # (B, NZ) m at the end of the last cycle
     liner_film_start: np.ndarray  # (B, NZ) m the run started from
@@ -138,6 +139,7 @@ def lube_result_from_traces(cases, lube, face_trace, oil_trace, lube_totals, cra
         fmep=(work_hd + work_ct) / v_d[:, None],
         newton_iterations_mean=iters.mean(axis=(1, 2)), newton_iterations_max=iters.max(axis=(1, 2)),
         film_passes_mean=passes.mean(axis=(1, 2)), film_passes_max=passes.max(axis=(1, 2)),
+        film_solves_mean=face_trace[:, :, rp.TR_SOLVES].mean(axis=(1, 2)),
         moft_change=lube_totals[:, rp.LT_CHANGE].copy(), liner_film=lube.liner_film.copy(),
         liner_film_start=lube.liner_film_start,
         liner_z=lube.liner_z, face_trace=face_trace, oil_trace=oil_trace,

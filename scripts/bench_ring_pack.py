@@ -2,8 +2,9 @@
 
 Runs a fixed number of cycles (no convergence stop) of the EA111 full-load
 points (coupled ring pack, 5W40) as one batch, after a warm-up run that
-compiles the kernels, and prints wall time, case-cycles per second and the
-mean Reynolds sweeps and Newton iterations per face and crank step.
+compiles the kernels, and prints wall and CPU time (all threads: the steadier
+measure on a shared machine), case-cycles per second and the
+mean active-set passes, Newton iterations and film solves per face and crank step.
 
     python scripts/bench_ring_pack.py [--cycles 3] [--points 2500rpm_100% ...]   (default: all six)
 """
@@ -33,12 +34,15 @@ def main() -> int:
                            "numerics.cycle_tolerance=1e-12"], only=args.points)
     run_model(cases[:1])                          # compile (offline cache) and warm up
     t0 = time.perf_counter()
+    c0 = time.process_time()
     res = run_model(cases)
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     lu = res.lube
-    print(f"{len(cases)} cases x {n} cycles: {wall:.2f} s, "
+    print(f"{len(cases)} cases x {n} cycles: {wall:.2f} s ({cpu:.2f} s CPU), "
           f"{len(cases) * n / wall:.2f} case-cycles/s; film active-set passes per face-step "
-          f"{lu.film_passes_mean.mean():.1f}, Newton iterations {lu.newton_iterations_mean.mean():.2f}")
+          f"{lu.film_passes_mean.mean():.1f}, Newton iterations {lu.newton_iterations_mean.mean():.2f}, "
+          f"film solves {lu.film_solves_mean.mean():.2f}")
     return 0
 
 

@@ -88,7 +88,7 @@ def test_equilibrium_kernel_balance_conservation_and_bookkeeping():
     prof, film_state, wk, out, res = _eq_arrays(B, n)
     tol_f = 1e-9
     eq.solve_equilibrium(w_load, np.full(B, 2e-6), par, prof, contact.f52_table(), film_state, wk,
-                         out, res, tol_f, 60, 1.0, 1e-10, 1e-3, 1e-5, 2 * n + 20)
+                         out, res, tol_f, 60, 1.0, 1e-10, 1e-3, 1e-5, 2 * n + 20, np.zeros(B))
     assert np.all(res[:, eq.R_CONV] == 1.0)
     assert np.all(np.abs(res[:, eq.R_FRES]) <= tol_f)
     assert np.all(np.abs(res[:, eq.R_WHD] + res[:, eq.R_WCT] - w_load) <= tol_f * w_load)

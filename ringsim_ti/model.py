@@ -79,13 +79,15 @@ class ModelResult:
         return store_contents(self.cases, self.gas, self.lube, self.oil)
 
 
-def run_model(cases: list[Case], progress=None, arch: str = "cpu", batch=None) -> ModelResult:
+def run_model(cases: list[Case], progress=None, arch: str = "cpu", batch=None,
+              lube_batch=None, warm=None) -> ModelResult:
     """Run all cases in lock-step to cycle convergence (see ringsim_ti.solver).
 
     numerics.physics (shared by the batch) selects the coupled ring pack or the
-    gas flow alone."""
+    gas flow alone. lube_batch, warm: the coupled pack's start (run_cycles)."""
     coupled = shared_value(cases, lambda c: c.numerics.physics, "numerics.physics") == "ring_pack"
-    gas, lube = run_cycles(cases, batch=batch, progress=progress, arch=arch, coupled=coupled)
+    gas, lube = run_cycles(cases, batch=batch, progress=progress, arch=arch, coupled=coupled,
+                           lube_batch=lube_batch, warm=warm)
     oil = oil_consumption(cases, gas, lube) if coupled else None
     fail_cases(gas, output_failures(gas, lube, oil))
     return ModelResult(cases, gas, lube, oil)

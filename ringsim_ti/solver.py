@@ -46,6 +46,8 @@ class GasResult:
     change_history: np.ndarray | None = None   # (cycles, B) relative change per cycle
     period: np.ndarray | None = None # (B,) cycles of the limit cycle (0: not periodic);
     #                                  traces and totals are its mean (ringsim_ti.periodic)
+    warm_started: np.ndarray | None = None  # (B,) 1: started from a warm state
+    #                                  (ringsim_ti.warm_start), 0: cold
 
 
 def blowby_l_per_min(mass_per_cycle, speed_rpm, cylinders):
@@ -81,7 +83,7 @@ def run_gas(cases: list[Case], batch: GasBatch | None = None, progress=None,
 
 
 def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
-               arch: str = "cpu", coupled: bool = True, lube_batch=None):
+               arch: str = "cpu", coupled: bool = True, lube_batch=None, warm=None):
     """Run cycles until each case is periodic; returns (GasResult, LubeResult or None).
 
     coupled=False: gas flow alone; True: the whole ring pack (gas flow,
@@ -89,7 +91,9 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     convergence of the interring pressures, the minimum films (thesis eq. 106)
     and the oil balance (OilWindow). lube_batch: the ring pack's start state
     (ringsim_ti.lubrication.build_lube_batch of the same cases, possibly
-    changed; advanced in place), default built from the cases.
+    changed; advanced in place), default built from the cases. warm: per case a
+    ringsim_ti.warm_start.WarmState to start from (None: cold; used only where its grid
+    is the case's own; GasResult.warm_started says where).
     """
     init_taichi(arch)
     from .kernels.gasflow import (CS_P_CRANKCASE, CT_CHANGE, CT_FAIL_STEP, CT_MASS_IN,
@@ -145,6 +149,11 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         oil_trace = np.zeros((B, rp.N_OIL_TRACE, n_steps))
         lube_totals = np.zeros((B, rp.N_LUBE_TOTALS))
         interface, diffusion = evaporation_switches(cases)
+        from . import warm_start
+
+        warm_started = warm_start.apply(warm, lube, batch, p_state)
+    else:
+        warm_started = np.zeros(B, dtype=np.int32)
     # limit cycles of k > 1 cycles (ringsim_ti.periodic): what is averaged over the period
     averaged = [(mdot_bb, None), (mdot_back, None), (totals, [CT_MASS_IN, CT_MASS_OUT])]
     h_log = None
@@ -251,7 +260,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         cycles=cycles, converged=converged, cycle_change=totals[:, CT_CHANGE].copy(),
         substeps=totals[:, CT_SUBSTEPS].copy(), status=list(reason),
         t_gas=_table_at(batch.t_gas_table, crank), change_history=np.array(history),
-        period=period)
+        period=period, warm_started=warm_started)
     lube_result = None
     if coupled:
         from .friction import lube_result_from_traces

@@ -20,8 +20,11 @@ from .sampling import DESIGNS, Distribution, design_rows, parse_distribution, sa
 from .study_memory import check_design_fits
 
 STUDY_KEYS = ("base", "operating_points", "design", "parameters", "meta")
-DESIGN_KEYS = ("kind", "samples", "seed", "levels")
+DESIGN_KEYS = ("kind", "samples", "seed", "levels", "warm_start")
 DEFAULT_SEED = 0
+# coupled ring pack: start each sample from its nominal case's converged state
+# (ringsim_ti.warm_start); measured on the EA111 tolerance study (README, Studies)
+DEFAULT_WARM_START = True
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,7 @@ class Study:
     parameters: list[Parameter]
     meta: dict = field(default_factory=dict)
     values: np.ndarray = None        # (n_samples, n_parameters) SI
+    warm_start: bool = DEFAULT_WARM_START   # [design] warm_start (coupled ring pack only)
 
     @property
     def n_samples(self) -> int:
@@ -78,7 +82,8 @@ class Study:
     def design_attrs(self) -> dict:
         d = {"kind": self.kind, "samples": self.samples, "seed": self.seed,
              "n_samples": self.n_samples, "n_operating_points": len(self.operating_points),
-             "n_cases": self.n_cases, "case_order": "case = sample * n_operating_points + point"}
+             "n_cases": self.n_cases, "case_order": "case = sample * n_operating_points + point",
+             "warm_start": self.warm_start}
         if self.kind == "saltelli":
             d["saltelli"] = "SALib.sample.sobol, calc_second_order = false, scrambled; " \
                             "rows = samples x (n_parameters + 2)"
@@ -172,6 +177,7 @@ def load_study(path, samples: int | None = None, seed: int | None = None,
     ops = _operating_points(data, file, [c.name for c in base_cases])
     base_case = next(c for c in base_cases if c.name == ops[0])
     kind, n, seed, levels = _design(data, file, samples, seed)
+    warm = _warm_start(data["design"], file)
     parameters = _parameters(data, file, kind, levels, base, base_case)
     rows = design_rows(kind, n, len(parameters), [len(p.grid_values) for p in parameters]
                        if kind == "grid" else None)
@@ -187,7 +193,7 @@ def load_study(path, samples: int | None = None, seed: int | None = None,
         raise InputError(file, "meta", meta, "expected a table")
     return Study(file=path, text=path.read_text(encoding="utf-8"), base=base,
                  operating_points=list(ops), kind=kind, samples=n, seed=seed, levels=levels,
-                 parameters=parameters, meta=meta, values=values)
+                 parameters=parameters, meta=meta, values=values, warm_start=warm)
 
 
 def _base_file(data: dict, path: Path) -> tuple[Path, list[Case]]:
@@ -254,6 +260,16 @@ def _design(data: dict, file: str, samples, seed) -> tuple[str, int, int, int | 
             raise InputError(file, "design.levels", levels, "levels apply to a grid design only")
         levels = _int_field(file, "design.levels", levels, 2)
     return kind, n, seed, levels
+
+
+def _warm_start(design: dict, file: str) -> bool:
+    """[design] warm_start: a boolean (default DEFAULT_WARM_START)."""
+    value = design.get("warm_start", DEFAULT_WARM_START)
+    if not isinstance(value, bool):
+        raise InputError(file, "design.warm_start", value, "expected true or false",
+                         "true: start each coupled sample from its nominal case's converged "
+                         "state; false: from the clean start")
+    return value
 
 
 def _parameters(data, file, kind, levels, base: Path, base_case: Case) -> list[Parameter]:

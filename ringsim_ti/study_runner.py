@@ -28,6 +28,7 @@ from .study_lock import StoreLock
 from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 from .study_store import StudyStore
 from .study_summary import sensitivity_tables
+from .study_warm import nominal_warm_start
 
 
 @dataclass
@@ -61,15 +62,20 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
     base_cases = resolve_cases(study.base)
     inputs = study_inputs(study, base_cases)     # reads every trace file: errors before output
     with StoreLock(out):
+        if not resume:
+            _refuse_existing(out, force)
+        warm = nominal_warm_start(study, base_cases, arch)
         if resume:
-            store, chunk_samples, traces, damaged = _reopen(out, study, inputs, traces, warn)
+            store, chunk_samples, traces, damaged = _reopen(out, study, inputs, traces, warn,
+                                                            warm)
         else:
-            store = _create(out, study, inputs, base_cases, force, max_memory, chunk_samples,
-                            traces)
+            store = _create(out, study, {**inputs, **warm.attrs()}, base_cases, max_memory,
+                            chunk_samples, traces)
             damaged = []
         try:
             n_chunks = store.n_chunks
-            n_failed, chunks_run = _run_chunks(store, study, traces, arch, quiet, log, run_model)
+            n_failed, chunks_run = _run_chunks(store, study, traces, arch, quiet, log, run_model,
+                                               warm)
             _finish(store, study)
         finally:
             store.close()
@@ -78,14 +84,17 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
 
 
 # ------------------------------------------------------------------ new store
-def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], force: bool,
-            max_memory, chunk_samples, traces: bool) -> StudyStore:
-    from .results import resolved_toml
-    import scipy
-
+def _refuse_existing(out: Path, force: bool) -> None:
     if out.exists() and not force:
         raise InputError("-o", "output", str(out), "exists", "a new file, --resume to continue "
                          "that study, or --force to replace it")
+
+
+def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_memory,
+            chunk_samples, traces: bool) -> StudyStore:
+    from .results import resolved_toml
+    import scipy
+
     by_name = {c.name: c for c in base_cases}
     P = len(study.operating_points)
     if chunk_samples is None:
@@ -122,9 +131,15 @@ def _sample_rows(study: Study, s0: int, s1: int) -> dict[str, Variable]:
     }
 
 
-def _case_status(n: int, converged=None, cycles=None, status=None) -> dict[str, Variable]:
-    """converged / cycles / status of n cases (default: a chunk not run yet)."""
+def _case_status(n: int, converged=None, cycles=None, status=None,
+                 warm=None) -> dict[str, Variable]:
+    """converged / cycles / status / warm_started of n cases (default: a chunk not run
+    yet)."""
     return {
+        "warm_started": Variable(("case",), np.zeros(n, np.int32) if warm is None else warm,
+                                 "1", "1 if the case started from its nominal case's converged "
+                                 "state ([design] warm_start, ringsim_ti.warm_start), 0 if from "
+                                 "the clean start"),
         "converged": Variable(("case",), np.zeros(n, np.int32) if converged is None else converged,
                               "1", "1 if the cycle converged, else 0 (also 0 for a chunk not "
                               "run yet)"),
@@ -136,12 +151,13 @@ def _case_status(n: int, converged=None, cycles=None, status=None) -> dict[str, 
 
 
 # ------------------------------------------------------------------ resume
-def _reopen(out: Path, study: Study, inputs: dict, traces: bool, warn):
+def _reopen(out: Path, study: Study, inputs: dict, traces: bool, warn, warm):
     """Open a store to continue: same inputs, finished chunks verified (damaged ones are
     marked to be recomputed). Nothing is written unless every check passes."""
     store = StudyStore.open(out)
     try:
         check_same_inputs(store.f.attrs, inputs, out)
+        warm.check_stored(store.f.attrs, out)
         stored_traces = bool(int(store.f.attrs["traces"]))
         if traces and not stored_traces:
             raise InputError(str(out), "--traces", True, "the store was started without "
@@ -174,7 +190,7 @@ def _check_samples(store: StudyStore, study: Study, damaged: list[int]) -> None:
 
 
 # ------------------------------------------------------------------ chunks
-def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_model):
+def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_model, warm):
     """Run every chunk not done; returns (failed cases in the store, chunks run now)."""
     done = store.chunk_done()
     rows = store.case_mask(done)
@@ -183,7 +199,7 @@ def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_m
     todo = np.flatnonzero(~done)
     try:
         for k in todo:
-            _run_chunk(store, study, int(k), traces, arch, progress, run_model)
+            _run_chunk(store, study, int(k), traces, arch, progress, run_model, warm)
             if log is not None:
                 a, b = store.rows(int(k))
                 log(f"chunk {k + 1}/{store.n_chunks} written (cases {a}-{b - 1}; "
@@ -194,21 +210,24 @@ def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_m
 
 
 def _run_chunk(store: StudyStore, study: Study, k: int, traces: bool, arch, progress,
-               run_model) -> None:
+               run_model, warm) -> None:
     a, b = store.rows(k)
     n = b - a
     P = len(study.operating_points)
     cases, rows, status = _chunk_cases(study, a, b)
     converged = np.zeros(n, np.int32)
     cycles = np.zeros(n, np.int32)
+    started = np.zeros(n, np.int32)
     coords, variables, attrs = {}, {}, {}
     if cases:
-        res = run_model(cases, progress=progress.batch(k, n - len(rows)), arch=arch)
+        res = run_model(cases, progress=progress.batch(k, n - len(rows)), arch=arch,
+                        warm=warm.for_cases(cases))
         status[rows] = np.array(res.status, dtype=object)
         converged[rows] = np.asarray(res.converged).astype(np.int32)
         cycles[rows] = np.asarray(res.cycles).astype(np.int32)
+        started[rows] = np.asarray(res.gas.warm_started).astype(np.int32)
         coords, variables, attrs = _batch_variables(res, rows, n, traces)
-    variables.update(_case_status(n, converged, cycles, status))
+    variables.update(_case_status(n, converged, cycles, status, started))
     variables.update(_sample_rows(study, a // P, b // P))
     store.write_chunk(k, coords, variables, attrs)
     progress.add(n, converged, status)
@@ -240,7 +259,8 @@ def _batch_variables(res, rows: np.ndarray, n: int, traces: bool):
     rcoords, rvars = res.store_contents()
     scal = res.scalars()
     for name, var in rvars.items():
-        if name in ("converged", "cycles", "status", "case_name") or var.dims[0] != "case":
+        if name in ("converged", "cycles", "status", "case_name", "warm_started") \
+                or var.dims[0] != "case":
             continue
         if name in scal or (len(var.dims) > 1 and not traces):
             continue

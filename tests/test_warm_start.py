@@ -170,3 +170,12 @@ def test_warm_start_setting_is_validated(tmp_path):
     path.write_text(STUDY.format(warm='warm_start = "yes"'))
     with pytest.raises(InputError, match="warm_start"):
         load_study(path)
+
+
+def test_a_nominal_that_does_not_converge_gives_no_state():
+    """Its samples then start cold (the study records used = false)."""
+    c = point_case(["numerics.max_cycles=2"])
+    states, res = nominal_states([c])
+    assert res.converged[0] == 0 and states == [None]
+    again = run_model([c], warm=states)
+    assert again.gas.warm_started[0] == 0

@@ -5,9 +5,11 @@ Each sample is run at every listed operating point (case = sample x point,
 :func:`ringsim_ti.case.resolve_cases` with its ``--set`` strings, so a study
 case is the case ``ringsim run BASE --set ...`` runs. All cases of a chunk run
 as one :func:`ringsim_ti.model.run_model` batch; chunks are sized to a memory
-budget. One writer per store (:mod:`ringsim_ti.study_lock`); a resumed study
-checks its inputs against the store's (:mod:`ringsim_ti.study_identity`),
-re-verifies every finished chunk and recomputes damaged ones.
+budget. A coupled study first runs its nominal cases and starts every sample
+from their converged state (:mod:`ringsim_ti.study_warm`). One writer per store
+(:mod:`ringsim_ti.study_lock`); a resumed study checks its inputs against the
+store's (:mod:`ringsim_ti.study_identity`) and its nominal start, re-verifies
+every finished chunk and recomputes damaged ones.
 """
 from __future__ import annotations
 

@@ -136,6 +136,8 @@ sigma_fraction = 0.3333333333333333
 
 
 def test_study_records_warm_start_and_is_chunk_independent(tmp_path):
+    from ringsim_ti.errors import InputError
+
     path = tmp_path / "study.toml"
     path.write_text(STUDY.format(warm=""))
     study = load_study(path)
@@ -149,14 +151,13 @@ def test_study_records_warm_start_and_is_chunk_independent(tmp_path):
         assert a.attrs["warm_start"] == b.attrs["warm_start"]
         assert json.loads(a.attrs["design"])["warm_start"] is True
         assert list(a["warm_started"][()]) == [1, 1]
-        for name in ("fmep", "blowby", "loc_total", "cycles", "p_max_land_2"):
-            if name in a:
-                assert np.array_equal(a[name][()], b[name][()]), name
-        # a store started from another nominal start is not resumed
-        a.close()
-        with h5py.File(tmp_path / "one.h5", "r+") as f:
-            f.attrs["warm_start"] = json.dumps({"enabled": False, "reason": "x"})
-    from ringsim_ti.errors import InputError
+        for name in ("fmep", "fmep_ct_CR", "moft_min_CR", "blowby", "loc_total", "cycles"):
+            assert np.array_equal(a[name][()], b[name][()]), name
+    # --resume recomputes the nominal start: the same, so the finished store is kept
+    assert run_study(study, tmp_path / "one.h5", resume=True).chunks_run == 0
+    # a store started from another nominal start is not resumed
+    with h5py.File(tmp_path / "one.h5", "r+") as f:
+        f.attrs["warm_start"] = json.dumps({"enabled": False, "reason": "x"})
     with pytest.raises(InputError, match="nominal start differs"):
         run_study(study, tmp_path / "one.h5", resume=True)
 

@@ -76,6 +76,7 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
             store = _create(out, study, {**inputs, **warm.attrs()}, base_cases, max_memory,
                             chunk_samples, traces)
             damaged = []
+            chunk_samples = int(store.f.attrs["chunk_samples"])   # as chosen for the memory
         try:
             n_chunks = store.n_chunks
             n_failed, chunks_run = _run_chunks(store, study, traces, arch, quiet, log, run_model,

@@ -472,7 +472,9 @@ def test_several_operating_points(tmp_path):
 def test_ringsim_study_subcommand(base, tmp_path, capsys):
     path = write_study(tmp_path, base, LHS)
     assert cli.main(["study", str(path), "-o", str(tmp_path / "o.h5"), "-q"]) == 0
-    assert "wrote" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    # 5 samples of a gas-flow case fit one chunk of the default memory budget
+    assert "wrote" in out and "1 of 1 chunks of 5 samples run now" in out, out
     assert cli.main(["study", str(path), "-o", str(tmp_path / "x.h5"), "--samples", "0"]) == 2
 
 

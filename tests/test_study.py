@@ -246,14 +246,14 @@ def test_chunk_size_from_memory_budget(base):
     # gas flow alone: (3 volumes + 3 rings + 4 traces) x 720 steps + 2 tables x 1440,
     # float64, x 4
     assert per == 4 * 8 * (10 * 720 + 2 * 1440)
-    # the coupled ring pack adds 4 faces x 17 traces and 6 oil traces, 10 x 3 ring traces and
+    # the coupled ring pack adds 4 faces x 18 traces and 6 oil traces, 10 x 3 ring traces and
     # the limit-cycle window of max_period = 6: 6 more face and oil traces, 7 x 3 pressures,
     # 6 x 2 flows; 5 liner arrays over stroke + lands + twice the rings (86.9 + 11.0 +
     # 10.4 mm) at 25 um; the film state (4 rows) and work (15 rows) of 4 faces x 101 nodes
     coupled = dataclasses.replace(c, numerics=dataclasses.replace(c.numerics,
                                                                   physics="ring_pack"))
     liner_nodes = int((86.9e-3 * 1.002 + 11.0e-3 + 10.4e-3) / 25e-6) + 6
-    assert case_bytes(coupled) == 4 * 8 * ((10 + 7 * (4 * 17 + 6) + 30 + 21 + 12) * 720
+    assert case_bytes(coupled) == 4 * 8 * ((10 + 7 * (4 * 18 + 6) + 30 + 21 + 12) * 720
                                            + 2 * 1440 + 5 * liner_nodes + 4 * 19 * 101)
     assert chunk_samples_for(10 * per, per, 1, 100) == 10
     assert chunk_samples_for(10 * per, per, 2, 100) == 5

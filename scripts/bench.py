@@ -1,0 +1,544 @@
+"""Performance benchmark of ringsim-ti: batch throughput, counters, memory, projections.
+
+Everything below is measured in ONE run on ONE machine, so the speeds are
+reported as ratios of numbers measured side by side (shared machines are noisy).
+
+    python scripts/bench.py                 # full default (see "Duration")
+    python scripts/bench.py --quick         # ~2-3 min once the kernels are cached
+    python scripts/bench.py --json bench.json --coupled-batches 1 16 64 --cycles 2
+
+What is measured, and how (the choices this script makes):
+
+* Cases. A batch of B cases is the EA111 2500rpm_100% point perturbed like a
+  real tolerance study: the samples of the study file's own design and
+  parameters (gas flow: cases/ea111/tolerance_study.toml on engine_map.toml;
+  coupled ring pack: cases/ea111/ring_pack_tolerance_study.toml on
+  full_load_ring_pack_5W40.toml), ``--pool`` distinct samples (default 256, the
+  same pool for every B: the B = 1 case is sample 0 of it), repeated
+  cyclically beyond that. Every case runs a FIXED number of cycles
+  (numerics.max_cycles = min_cycles = n, cycle_tolerance = 1e-12), so the work
+  per case is known; case-cycles = sum of the cycles the cases ran (a case that
+  fails stops early and is counted with the cycles it ran).
+* One subprocess per (physics, B): it resolves the cases, warms up (a one-case
+  run of the same physics: compiles or loads the kernels from the offline
+  cache), then times ``ringsim_ti.model.run_model(cases)`` (the whole model:
+  batch building, kernels, oil consumption, result assembly) with wall time
+  (perf_counter) and process CPU time (all threads). Small batches are run
+  ``repeats`` times (so that at least ``--min-cases`` cases are timed) and the
+  mean per run is reported. Its peak RSS (getrusage ru_maxrss) is read after
+  the timed runs; MB = a + b B is fitted over the batch sizes of a physics
+  and b is the memory per case.
+* Counters (coupled; from the face traces the model returns, i.e. the LAST
+  cycle run, extrapolated to all timed cycles):
+  - Newton iterations per face-step: ``res.lube.newton_iterations_mean``;
+  - film solves per face-step = 2 x Newton iterations + 1, exact from the loop
+    of kernels/equilibrium.py::equilibrium_face (every Newton iteration solves
+    the film at u and at u + du_fd, and the converged / last stage-0 evaluation
+    is one more solve; film_shear and contact_load are not film solves). There
+    is no film-solve counter in the model; this is derived, not counted;
+  - Thomas sweeps per face-step = active-set passes summed over the face-step's
+    film solves (``res.lube.film_passes_mean``: equilibrium's R_PASSES adds
+    every solve's O_PASSES; each pass assembles the tridiagonal rows and runs
+    one Thomas forward/backward sweep over the face's nodes);
+  - node updates = sum over cases of (film nodes of the case, numerics.
+    profile_nodes) x (Thomas sweeps per face-step) x faces x crank steps x
+    cycles, i.e. one node of one active-set pass (assemble + Thomas + iterate
+    + set update). Node-update rate = node updates / wall time of run_model
+    (the "kernel time" includes the rest of the crank step: gas flow, oil
+    transport, consumption, contact, flow factors; it is a rate of the whole
+    model expressed per film node update).
+* NumPy reference, same run: one pass of the same discrete film problem (the
+  finite-volume Reynolds rows of kernels/reynolds.py for a full smooth steady
+  film; the incline slider of tests/kernels/test_reynolds.py with the coupled
+  case's node count), assembled with NumPy and solved (a) by a hand Thomas loop
+  over the nodes (one case), (b) by scipy.linalg.solve_banded (one case), (c)
+  a hand Thomas loop vectorised over 1024 cases; plus the Taichi kernel
+  ``reynolds.solve_reynolds`` on the same problem for 1 and 1024 rows (one
+  active-set pass each: the film is full, asserted). Node-updates/s of each
+  are in the table next to the coupled model's rate.
+* Convergence cycles: the nominal EA111 2500rpm_100% case run once to
+  convergence with its own numerics, coupled and gas flow alone.
+* Store overhead per case: a small study (``--study-samples`` samples of the
+  same study files, their numerics fixed to 2 cycles) run end to end by
+  ringsim_ti.study.run_study into a temporary HDF5 store; overhead = (study
+  wall time - wall time inside run_model) / cases (resolving the samples,
+  writing chunks, summary).
+* Projection of a 10,000-sample study (one operating point):
+      projected_10k_s = 10000 x cycles_to_converge / (case-cycles/s at the
+                        best measured B) + 10000 x store overhead per case
+  and the same for the gas flow. It assumes every sample needs the nominal
+  case's cycle count (the coupled samples of the tolerance study need 22-44,
+  README of the study file) and that the study's chunks are as large as the
+  best B (study_memory may choose smaller chunks).
+
+Duration (2 shared cores, kernels cached): the coupled model costs about
+0.1-0.2 s per case-cycle and core, so the default coupled B = 1024 x 2 cycles
+alone is ~2-4 min and the full default run ~6-10 min; ``--quick`` (gas 1, 16,
+256; coupled 1, 4, 16) ~2-3 min. The first coupled run of a fresh cache
+compiles the ring-pack kernel (~80 s; RINGSIM_TI_CACHE).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+EA111 = ROOT / "cases" / "ea111"
+POINT = "2500rpm_100%"
+PHYSICS = {
+    "gas": {"study": EA111 / "tolerance_study.toml", "case": EA111 / "engine_map.toml"},
+    "coupled": {"study": EA111 / "ring_pack_tolerance_study.toml",
+                "case": EA111 / "full_load_ring_pack_5W40.toml"},
+}
+RESULT_TAG = "BENCH_RESULT "
+
+
+def fixed_cycles(n: int) -> list[str]:
+    return [f"numerics.max_cycles={n}", f"numerics.min_cycles={n}",
+            "numerics.cycle_tolerance=1e-12"]
+
+
+def maxrss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # Linux: KiB
+
+
+# ------------------------------------------------------------------ batch worker
+def study_cases(physics: str, B: int, cycles: int, pool: int, seed: int | None = None):
+    """B cases: samples of the physics' tolerance study (pool distinct, repeated), fixed
+    cycle count."""
+    from ringsim_ti.case import resolve_cases
+    from ringsim_ti.study import load_study
+
+    n = min(B, pool)
+    study = load_study(PHYSICS[physics]["study"], samples=pool, seed=seed)
+    distinct = []
+    for i in range(n):
+        distinct += resolve_cases(study.base, study.sets_for(i) + fixed_cycles(cycles),
+                                  only={POINT})
+    return [distinct[i % n] for i in range(B)]
+
+
+def worker(spec: dict) -> dict:
+    from ringsim_ti.model import run_model
+
+    physics, B, cycles, repeats = spec["physics"], spec["B"], spec["cycles"], spec["repeats"]
+    t0 = time.perf_counter()
+    cases = study_cases(physics, B, cycles, spec["pool"])
+    t_build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    run_model(cases[:1])                       # compile / load the kernels, warm up
+    t_warm = time.perf_counter() - t0
+    rss_warm = maxrss_mb()
+    wall = cpu = 0.0
+    res = None
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = run_model(cases)
+        wall += time.perf_counter() - t0
+        cpu += time.process_time() - c0
+    out = {"physics": physics, "B": B, "cycles": cycles, "repeats": repeats,
+           "wall_s": wall / repeats, "cpu_s": cpu / repeats,
+           "case_cycles": int(np.sum(res.cycles)),
+           "failed": int(sum(s != "ok" and not s.startswith("not periodic")
+                             for s in res.status)),
+           "build_s": t_build, "warmup_s": t_warm, "rss_after_warmup_MB": rss_warm,
+           "peak_rss_MB": maxrss_mb(), "threads": len(os.sched_getaffinity(0)),
+           "n_steps": int(res.gas.crank_angle.size),
+           "rk4_substeps_per_case_cycle": float(np.mean(res.gas.substeps))}
+    lu = res.lube
+    if lu is not None:
+        F = len(lu.face_names)
+        nodes = np.array([c.numerics.profile_nodes for c in cases], dtype=float)
+        cyc = np.asarray(res.cycles, dtype=float)
+        passes = np.asarray(lu.film_passes_mean, dtype=float)
+        newton = np.asarray(lu.newton_iterations_mean, dtype=float)
+        out.update(faces=F, film_nodes=float(nodes.mean()),
+                   newton_per_face_step=float(newton.mean()),
+                   film_solves_per_face_step=float(2.0 * newton.mean() + 1.0),
+                   sweeps_per_face_step=float(passes.mean()),
+                   sweeps_per_face_step_max_case=float(passes.max()),
+                   node_updates=float(np.sum(nodes * passes * cyc) * F * out["n_steps"]))
+    return out
+
+
+def run_worker(physics: str, B: int, cycles: int, pool: int, min_cases: int) -> dict:
+    spec = {"physics": physics, "B": B, "cycles": cycles, "pool": pool,
+            "repeats": max(1, math.ceil(min_cases / B))}
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)],
+                       capture_output=True, text=True, env=os.environ.copy())
+    lines = [ln for ln in p.stdout.splitlines() if ln.startswith(RESULT_TAG)]
+    if p.returncode != 0 or not lines:
+        raise RuntimeError(f"worker {physics} B={B} failed (rc {p.returncode}):\n"
+                           f"{p.stderr[-3000:]}")
+    out = json.loads(lines[-1][len(RESULT_TAG):])
+    out["process_s"] = time.perf_counter() - t0
+    return out
+
+
+# ------------------------------------------------------------------ NumPy reference
+def incline_problem(n: int, L=1.0e-3, h_in=3.0e-6, h_out=1.0e-6, U=5.0, eta=0.02):
+    """Parameters of the full-film incline slider (linear gap from h_in to h_out over L,
+    edges at zero pressure, steady, smooth) of tests/kernels/test_reynolds.py."""
+    return {"n": n, "L": L, "h_in": h_in, "h_out": h_out, "U": U, "eta": eta}
+
+
+def numpy_rows(pb: dict):
+    """Tridiagonal rows (lo, di, up, rhs) of kernels/reynolds.py's finite-volume balance for
+    an all-full film: face flux F(i+1/2) = g_i (p_i - p_(i+1)) + C_i, g = h^3/(12 eta ds),
+    C = U h / 2 at the faces; row i: F(i+1/2) - F(i-1/2) = 0; edge rows p = 0."""
+    n, L = pb["n"], pb["L"]
+    ds = L / (n - 1)
+    s = (np.arange(n - 1) + 0.5) * ds                      # cell faces from the leading edge
+    h = pb["h_in"] + (pb["h_out"] - pb["h_in"]) * s / L
+    g = h ** 3 / (12.0 * pb["eta"] * ds)
+    c = 0.5 * pb["U"] * h
+    lo = np.zeros(n)
+    di = np.ones(n)
+    up = np.zeros(n)
+    rhs = np.zeros(n)
+    lo[1:-1] = -g[:-1]
+    di[1:-1] = g[:-1] + g[1:]
+    up[1:-1] = -g[1:]
+    rhs[1:-1] = c[:-1] - c[1:]
+    return lo, di, up, rhs
+
+
+def thomas(lo, di, up, rhs):
+    """Hand Thomas algorithm, a Python loop over the nodes (the last axis); works on one
+    case (1-D arrays) or vectorised over leading case axes."""
+    n = di.shape[-1]
+    cp = np.empty_like(di)
+    dp = np.empty_like(di)
+    cp[..., 0] = up[..., 0] / di[..., 0]
+    dp[..., 0] = rhs[..., 0] / di[..., 0]
+    for i in range(1, n):
+        den = di[..., i] - lo[..., i] * cp[..., i - 1]
+        cp[..., i] = up[..., i] / den
+        dp[..., i] = (rhs[..., i] - lo[..., i] * dp[..., i - 1]) / den
+    for i in range(n - 2, -1, -1):
+        dp[..., i] = dp[..., i] - cp[..., i] * dp[..., i + 1]
+    return dp
+
+
+def banded(lo, di, up, rhs):
+    from scipy.linalg import solve_banded
+
+    ab = np.zeros((3, di.size))
+    ab[0, 1:] = up[:-1]
+    ab[1] = di
+    ab[2, :-1] = lo[1:]
+    return solve_banded((1, 1), ab, rhs)
+
+
+def taichi_incline(pb: dict, rows: int):
+    """kernels/reynolds.py::solve_reynolds on the same problem for `rows` identical rows;
+    returns (film (rows, N_FILM, n), out (rows, N_OUT), callable that re-solves)."""
+    from ringsim_ti.kernels import reynolds as rs
+    from ringsim_ti.runtime import init_taichi
+
+    init_taichi("cpu")
+    n = pb["n"]
+    par = np.zeros((rows, rs.N_PAR))
+    par[:, rs.P_B] = pb["L"]
+    par[:, rs.P_U] = pb["U"]
+    par[:, rs.P_ETA] = pb["eta"]
+    par[:, rs.P_NODES] = n
+    par[:, rs.P_SUPPLY] = abs(pb["U"]) * 1.0           # flooded
+    par[:, rs.P_PROFILE] = 1.0
+    prof = np.repeat(np.linspace(pb["h_in"] - pb["h_out"], 0.0, 3)[None, :], rows, axis=0)
+    hmin = np.full(rows, pb["h_out"])
+    film = np.zeros((rows, rs.N_FILM, n))
+    wk = np.zeros((rows, rs.N_WK, n))
+    out = np.zeros((rows, rs.N_OUT))
+
+    def solve():
+        film[:] = 0.0
+        film[:, rs.FILM_FULL] = 1.0
+        rs.solve_reynolds(hmin, par, prof, film, wk, out, 4 * n)
+
+    solve()
+    return film, out, solve
+
+
+def _rate(fn, node_updates: float, min_s: float = 0.5) -> dict:
+    """Time fn() repeatedly for at least min_s; node updates per call -> rate."""
+    fn()
+    k, t0, c0 = 0, time.perf_counter(), time.process_time()
+    while True:
+        fn()
+        k += 1
+        dt = time.perf_counter() - t0
+        if dt >= min_s:
+            break
+    cpu = time.process_time() - c0
+    return {"calls": k, "s_per_call": dt / k, "cpu_s_per_call": cpu / k,
+            "node_updates_per_s": node_updates * k / dt}
+
+
+def numpy_reference(n: int) -> dict:
+    from ringsim_ti.kernels import reynolds as rs
+
+    pb = incline_problem(n)
+    rows = numpy_rows(pb)
+    p_thomas = thomas(*rows)
+    p_banded = banded(*rows)
+    out = {"film_nodes": n}
+    out["numpy_thomas_1case"] = _rate(lambda: thomas(*numpy_rows(pb)), n)
+    out["scipy_solve_banded_1case"] = _rate(lambda: banded(*numpy_rows(pb)), n)
+    Bv = 1024
+    rows_b = [np.repeat(r[None, :], Bv, axis=0) for r in rows]
+    out[f"numpy_thomas_vectorised_{Bv}cases"] = _rate(lambda: thomas(*rows_b), n * Bv)
+    for R in (1, 1024):
+        film, res, solve = taichi_incline(pb, R)
+        passes = int(res[:, rs.O_PASSES].max())
+        assert passes == 1, passes                      # full film: one active-set pass
+        out[f"taichi_solve_reynolds_{R}rows"] = _rate(solve, n * R * passes)
+    film, res, _ = taichi_incline(pb, 1)
+    scale = np.abs(p_banded).max()
+    out["max_rel_diff_thomas_vs_banded"] = float(np.abs(p_thomas - p_banded).max() / scale)
+    out["max_rel_diff_taichi_vs_numpy"] = float(np.abs(film[0, rs.FILM_P] - p_banded).max()
+                                                / scale)
+    return out
+
+
+# ------------------------------------------------------------------ convergence, store
+def convergence_cycles(physics: str) -> dict:
+    from ringsim_ti.case import resolve_cases
+    from ringsim_ti.model import run_model
+
+    cases = resolve_cases(PHYSICS[physics]["case"], only={POINT})   # its own numerics
+    t0 = time.perf_counter()
+    res = run_model(cases)
+    return {"cycles": int(res.cycles[0]), "converged": bool(res.converged[0]),
+            "period": int(res.gas.period[0]), "wall_s": time.perf_counter() - t0,
+            "status": res.status[0]}
+
+
+def store_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
+    """End-to-end run_study of `samples` samples (fixed cycles); overhead outside run_model."""
+    import ringsim_ti.model as model
+    from ringsim_ti.study import load_study, run_study
+
+    study = load_study(PHYSICS[physics]["study"], samples=samples)
+    base_sets = study.sets_for
+    study.sets_for = lambda i: base_sets(i) + fixed_cycles(cycles)
+    real = model.run_model
+    inside = [0.0]
+
+    def timed(*a, **k):
+        t0 = time.perf_counter()
+        try:
+            return real(*a, **k)
+        finally:
+            inside[0] += time.perf_counter() - t0
+
+    model.run_model = timed
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            outcome = run_study(study, Path(tmp) / "bench_store.h5", quiet=True)
+            wall = time.perf_counter() - t0
+            size = (Path(tmp) / "bench_store.h5").stat().st_size
+    finally:
+        model.run_model = real
+    n = outcome.n_cases
+    return {"samples": n, "chunks": outcome.n_chunks, "study_wall_s": wall,
+            "run_model_s": inside[0], "overhead_per_case_s": (wall - inside[0]) / n,
+            "store_bytes_per_case": size / n}
+
+
+# ------------------------------------------------------------------ report
+def fit_memory(rows: list[dict]) -> dict:
+    B = np.array([r["B"] for r in rows], dtype=float)
+    mb = np.array([r["peak_rss_MB"] for r in rows])
+    if len(set(B)) < 2:
+        return {"MB_per_case": float("nan"), "MB_intercept": float(mb[0])}
+    b, a = np.polyfit(B, mb, 1)
+    return {"MB_per_case": float(b), "MB_intercept": float(a)}
+
+
+def summarize(rows: list[dict]) -> None:
+    base = next((r for r in rows if r["B"] == 1), rows[0])
+    for r in rows:
+        r["case_cycles_per_s"] = r["case_cycles"] / r["wall_s"]
+        r["case_cycles_per_cpu_s"] = r["case_cycles"] / r["cpu_s"]
+        r["ms_per_case_cycle"] = 1e3 * r["wall_s"] / r["case_cycles"]
+        r["speedup_vs_B1"] = r["case_cycles_per_s"] / (base["case_cycles"] / base["wall_s"])
+        if "node_updates" in r:
+            r["node_updates_per_s"] = r["node_updates"] / r["wall_s"]
+
+
+def print_tables(report: dict) -> None:
+    print()
+    hdr = (f"{'physics':8} {'B':>5} {'case-cyc':>8} {'wall[s]':>8} {'cpu[s]':>8} "
+           f"{'cpu/wall':>8} {'cc/s[1/s]':>10} {'ms/cc':>8} {'vs B=1[-]':>9} "
+           f"{'peakRSS[MB]':>11} {'solves/fs':>9} {'sweeps/fs':>9} {'node-upd/s':>10}")
+    print(hdr)
+    print("-" * len(hdr))
+    for phys in ("gas", "coupled"):
+        for r in report["runs"].get(phys, []):
+            extra = ""
+            if "node_updates" in r:
+                extra = (f" {r['film_solves_per_face_step']:9.2f} {r['sweeps_per_face_step']:9.2f}"
+                         f" {r['node_updates_per_s']:10.3e}")
+            print(f"{phys:8} {r['B']:5d} {r['case_cycles']:8d} {r['wall_s']:8.3f} "
+                  f"{r['cpu_s']:8.3f} {r['cpu_s'] / r['wall_s']:8.2f} "
+                  f"{r['case_cycles_per_s']:10.3f} {r['ms_per_case_cycle']:8.2f} "
+                  f"{r['speedup_vs_B1']:9.2f} {r['peak_rss_MB']:11.1f}{extra}")
+    print("(cc = case-cycle; fs = face-step; film solves/fs = 2 x Newton iterations + 1; "
+          "sweeps/fs = active-set passes = Thomas sweeps per face-step; node-upd/s = film "
+          "nodes x sweeps x faces x steps x case-cycles / run_model wall time)")
+    print()
+    for phys, m in report["memory"].items():
+        print(f"memory {phys:8}: peak RSS = {m['MB_intercept']:.1f} MB + "
+              f"{m['MB_per_case']:.4f} MB/case x B (least-squares fit over the batches)")
+    ref = report.get("numpy_reference")
+    if ref:
+        print()
+        print(f"film pass of the same discrete problem ({ref['film_nodes']} nodes, "
+              f"full incline-slider film; one pass = assemble + tridiagonal solve):")
+        print(f"  {'implementation':38} {'s/call':>10} {'node-upd/s':>11} {'vs numpy 1-case':>15}")
+        r0 = ref["numpy_thomas_1case"]["node_updates_per_s"]
+        for k, v in ref.items():
+            if isinstance(v, dict):
+                print(f"  {k:38} {v['s_per_call']:10.3e} {v['node_updates_per_s']:11.3e} "
+                      f"{v['node_updates_per_s'] / r0:15.2f}")
+        best = report["best_coupled"]
+        if best:
+            print(f"  {'coupled model (best B), whole model':38} {'':>10} "
+                  f"{best['node_updates_per_s']:11.3e} {best['node_updates_per_s'] / r0:15.2f}")
+        print("  (solve_reynolds per call also computes the coefficients, warm start, shear and "
+              "film ends once; the coupled model amortises them over its sweeps per solve)")
+        print(f"  max |p_thomas - p_banded|/max p = {ref['max_rel_diff_thomas_vs_banded']:.1e}, "
+              f"max |p_taichi - p_numpy|/max p = {ref['max_rel_diff_taichi_vs_numpy']:.1e}")
+    print()
+    for phys, c in report["convergence"].items():
+        print(f"convergence {phys:8}: nominal {POINT} {c['cycles']} cycles "
+              f"(converged {c['converged']}, period {c['period']}, {c['wall_s']:.1f} s)")
+    for phys, s in report["store"].items():
+        print(f"store {phys:8}: run_study of {s['samples']} cases: {s['study_wall_s']:.2f} s, "
+              f"{s['run_model_s']:.2f} s in run_model -> overhead {s['overhead_per_case_s']:.4f} "
+              f"s/case, {s['store_bytes_per_case'] / 1e3:.1f} kB/case")
+    print()
+    print(f"batch_gain (coupled)      = {report['batch_gain']:.2f}  "
+          f"(per-case time at B=1 / at best B={report['best_B_coupled']})")
+    print(f"batch_gain_gas            = {report['batch_gain_gas']:.2f}  "
+          f"(best B={report['best_B_gas']})")
+    print(f"projected_10k_s           = {report['projected_10k_s']:.0f} s "
+          f"({report['projected_10k_s'] / 3600:.2f} h)")
+    print(f"projected_10k_gas_s       = {report['projected_10k_gas_s']:.0f} s")
+    print(f"  formula: {report['formula']}")
+    print(f"bench run time            = {report['bench_wall_s']:.0f} s")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--gas-batches", type=int, nargs="+", default=[1, 16, 256, 4096])
+    ap.add_argument("--coupled-batches", type=int, nargs="+", default=[1, 16, 256, 1024])
+    ap.add_argument("--cycles", type=int, default=2, help="fixed cycles per coupled case (>= 2)")
+    ap.add_argument("--gas-cycles", type=int, default=2, help="fixed cycles per gas case (>= 2)")
+    ap.add_argument("--pool", type=int, default=256, help="distinct study samples per batch")
+    ap.add_argument("--min-cases", type=int, default=8,
+                    help="small batches are repeated until this many cases are timed")
+    ap.add_argument("--study-samples", type=int, default=8,
+                    help="samples of the end-to-end study that measures the store overhead")
+    ap.add_argument("--quick", action="store_true",
+                    help="gas 1 16 256, coupled 1 4 16, study 4 samples (~2-3 min)")
+    ap.add_argument("--json", type=Path, help="write every number here")
+    ap.add_argument("--worker", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.worker:
+        print(RESULT_TAG + json.dumps(worker(json.loads(args.worker))), flush=True)
+        return 0
+    if args.quick:
+        args.gas_batches, args.coupled_batches, args.study_samples = [1, 16, 256], [1, 4, 16], 4
+    if min(args.cycles, args.gas_cycles) < 2:
+        ap.error("--cycles and --gas-cycles must be >= 2 (numerics.min_cycles >= 2)")
+    t_start = time.perf_counter()
+
+    def log(msg):
+        print(f"[bench {time.perf_counter() - t_start:6.0f} s] {msg}", file=sys.stderr,
+              flush=True)
+
+    report = {"runs": {"gas": [], "coupled": []}, "settings": {
+        "gas_batches": args.gas_batches, "coupled_batches": args.coupled_batches,
+        "coupled_cycles": args.cycles, "gas_cycles": args.gas_cycles, "pool": args.pool,
+        "min_cases": args.min_cases, "operating_point": POINT,
+        "gas_study": str(PHYSICS["gas"]["study"].relative_to(ROOT)),
+        "coupled_study": str(PHYSICS["coupled"]["study"].relative_to(ROOT)),
+        "cpus": len(os.sched_getaffinity(0))}}
+    for phys, sizes, cyc in (("gas", args.gas_batches, args.gas_cycles),
+                             ("coupled", args.coupled_batches, args.cycles)):
+        for B in sorted(sizes):
+            log(f"{phys} B={B} x {cyc} cycles ...")
+            r = run_worker(phys, B, cyc, args.pool, args.min_cases)
+            report["runs"][phys].append(r)
+            log(f"  {r['wall_s']:.2f} s wall, {r['case_cycles'] / r['wall_s']:.2f} case-cycles/s")
+        summarize(report["runs"][phys])
+    report["memory"] = {p: fit_memory(rows) for p, rows in report["runs"].items() if rows}
+    log("convergence cycles of the nominal cases ...")
+    report["convergence"] = {p: convergence_cycles(p) for p in ("gas", "coupled")}
+    log("store overhead (end-to-end studies) ...")
+    report["store"] = {p: store_overhead(p, args.study_samples) for p in ("gas", "coupled")}
+    log("NumPy / Taichi reference film pass ...")
+    nodes = int(report["runs"]["coupled"][0].get("film_nodes", 101)) \
+        if report["runs"]["coupled"] else 101
+    report["numpy_reference"] = numpy_reference(nodes)
+
+    def best(rows):
+        return max(rows, key=lambda r: r["case_cycles_per_s"]) if rows else None
+
+    proj = {}
+    for phys in ("gas", "coupled"):
+        b = best(report["runs"][phys])
+        b1 = next((r for r in report["runs"][phys] if r["B"] == 1), None)
+        report[f"best_{phys}"] = b
+        report[f"best_B_{phys}"] = b["B"] if b else None
+        gain = (b["case_cycles_per_s"] / b1["case_cycles_per_s"]) if (b and b1) else float("nan")
+        report["batch_gain" if phys == "coupled" else "batch_gain_gas"] = gain
+        cyc = report["convergence"][phys]["cycles"]
+        over = report["store"][phys]["overhead_per_case_s"]
+        proj[phys] = (10000 * cyc / b["case_cycles_per_s"] + 10000 * over) if b else float("nan")
+        report[f"projected_10k_breakdown_{phys}"] = {
+            "cycles_to_converge": cyc, "best_case_cycles_per_s": b["case_cycles_per_s"] if b
+            else None, "model_s": 10000 * cyc / b["case_cycles_per_s"] if b else None,
+            "store_overhead_s": 10000 * over}
+        report[f"case_cycles_per_s_{phys}"] = {str(r["B"]): r["case_cycles_per_s"]
+                                               for r in report["runs"][phys]}
+    report["projected_10k_s"] = proj["coupled"]
+    report["projected_10k_gas_s"] = proj["gas"]
+    report["formula"] = ("projected_10k = 10000 x cycles_to_converge(nominal) / "
+                         "case_cycles_per_s(best B) + 10000 x store_overhead_per_case_s")
+    report["bench_wall_s"] = time.perf_counter() - t_start
+    report["units"] = {
+        "wall_s": "s per timed run_model call", "cpu_s": "s process CPU (all threads)",
+        "case_cycles_per_s": "1/s (wall)", "case_cycles_per_cpu_s": "1/s (CPU)",
+        "ms_per_case_cycle": "ms (wall)", "peak_rss_MB": "MiB (ru_maxrss)",
+        "MB_per_case": "MiB per case (fit)", "node_updates_per_s": "1/s (wall)",
+        "film_solves_per_face_step": "1 (2 x Newton + 1, derived)",
+        "sweeps_per_face_step": "1 (active-set passes = Thomas sweeps)",
+        "batch_gain": "1", "projected_10k_s": "s", "projected_10k_gas_s": "s",
+        "overhead_per_case_s": "s", "store_bytes_per_case": "bytes"}
+    print_tables(report)
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1, default=float) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

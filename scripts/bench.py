@@ -28,6 +28,11 @@ What is measured, and how (the choices this script makes):
   mean per run is reported. Its peak RSS (getrusage ru_maxrss) is read after
   the timed runs; MB = a + b B is fitted over the batch sizes of a physics
   and b is the memory per case.
+* Drift check: B = 1 runs once more after the physics' largest batch; the
+  B = 1 reference of every ratio (batch_gain, "vs B=1") pools both B = 1 runs,
+  and the table shows the rerun as "1*" so the drift of a shared machine is
+  visible. Every ratio is also given from process CPU time (batch_gain_cpu),
+  which other load on the machine disturbs less than wall time.
 * Counters (coupled; from the face traces the model returns, i.e. the LAST
   cycle run, extrapolated to all timed cycles):
   - Newton iterations per face-step: ``res.lube.newton_iterations_mean``;
@@ -71,11 +76,13 @@ What is measured, and how (the choices this script makes):
   README of the study file) and that the study's chunks are as large as the
   best B (study_memory may choose smaller chunks).
 
-Duration (2 shared cores, kernels cached): the coupled model costs about
-0.1-0.2 s per case-cycle and core, so the default coupled B = 1024 x 2 cycles
-alone is ~2-4 min and the full default run ~6-10 min; ``--quick`` (gas 1, 16,
-256; coupled 1, 4, 16) ~2-3 min. The first coupled run of a fresh cache
-compiles the ring-pack kernel (~80 s; RINGSIM_TI_CACHE).
+Duration (kernels cached): the coupled model costs 0.1-0.25 s per case-cycle
+and core (0.24 s measured at B = 1), so the default coupled B = 1024 x 2
+cycles alone is 4-11 min. Measured on the 2-core development machine shared
+with other sessions (load average 4-8): full default 1012 s (17 min; coupled
+B = 1024: 658 s, B = 256: 215 s, gas B = 4096: 57 s); ``--quick`` (gas 1, 16,
+256; coupled 1, 4, 16; 4 study samples) 118 s. The first coupled run of a
+fresh cache compiles the ring-pack kernel (80-200 s; RINGSIM_TI_CACHE).
 """
 from __future__ import annotations
 
@@ -370,13 +377,24 @@ def fit_memory(rows: list[dict]) -> dict:
     return {"MB_per_case": float(b), "MB_intercept": float(a)}
 
 
-def summarize(rows: list[dict]) -> None:
-    base = next((r for r in rows if r["B"] == 1), rows[0])
-    for r in rows:
+def b1_rate(rows: list[dict], again: dict | None) -> tuple[float, float]:
+    """(case-cycles/s wall, per CPU s) at B = 1: the first and the repeated B = 1 runs
+    pooled (total case-cycles / total time), or the smallest batch if B = 1 was not run."""
+    ones = [r for r in rows if r["B"] == 1] + ([again] if again else [])
+    ones = ones or [min(rows, key=lambda r: r["B"])]
+    cc = sum(r["case_cycles"] for r in ones)
+    return (cc / sum(r["wall_s"] for r in ones), cc / sum(r["cpu_s"] for r in ones))
+
+
+def summarize(rows: list[dict], again: dict | None = None) -> None:
+    for r in rows + ([again] if again else []):
         r["case_cycles_per_s"] = r["case_cycles"] / r["wall_s"]
         r["case_cycles_per_cpu_s"] = r["case_cycles"] / r["cpu_s"]
         r["ms_per_case_cycle"] = 1e3 * r["wall_s"] / r["case_cycles"]
-        r["speedup_vs_B1"] = r["case_cycles_per_s"] / (base["case_cycles"] / base["wall_s"])
+    w1, c1 = b1_rate(rows, again)
+    for r in rows + ([again] if again else []):
+        r["speedup_vs_B1"] = r["case_cycles_per_s"] / w1
+        r["cpu_speedup_vs_B1"] = r["case_cycles_per_cpu_s"] / c1
         if "node_updates" in r:
             r["node_updates_per_s"] = r["node_updates"] / r["wall_s"]
 
@@ -384,20 +402,28 @@ def summarize(rows: list[dict]) -> None:
 def print_tables(report: dict) -> None:
     print()
     hdr = (f"{'physics':8} {'B':>5} {'case-cyc':>8} {'wall[s]':>8} {'cpu[s]':>8} "
-           f"{'cpu/wall':>8} {'cc/s[1/s]':>10} {'ms/cc':>8} {'vs B=1[-]':>9} "
+           f"{'cpu/wall':>8} {'cc/s[1/s]':>10} {'cc/cpu-s':>9} {'ms/cc':>8} {'vs B=1[-]':>9} "
+           f"{'cpu vs B=1':>10} "
            f"{'peakRSS[MB]':>11} {'solves/fs':>9} {'sweeps/fs':>9} {'node-upd/s':>10}")
     print(hdr)
     print("-" * len(hdr))
     for phys in ("gas", "coupled"):
-        for r in report["runs"].get(phys, []):
+        rows = report["runs"].get(phys, [])
+        if phys in report["b1_again"]:
+            rows = rows + [dict(report["b1_again"][phys], B_label="1*")]
+        for r in rows:
             extra = ""
             if "node_updates" in r:
                 extra = (f" {r['film_solves_per_face_step']:9.2f} {r['sweeps_per_face_step']:9.2f}"
                          f" {r['node_updates_per_s']:10.3e}")
-            print(f"{phys:8} {r['B']:5d} {r['case_cycles']:8d} {r['wall_s']:8.3f} "
-                  f"{r['cpu_s']:8.3f} {r['cpu_s'] / r['wall_s']:8.2f} "
-                  f"{r['case_cycles_per_s']:10.3f} {r['ms_per_case_cycle']:8.2f} "
-                  f"{r['speedup_vs_B1']:9.2f} {r['peak_rss_MB']:11.1f}{extra}")
+            print(f"{phys:8} {r.get('B_label', str(r['B'])):>5} {r['case_cycles']:8d} "
+                  f"{r['wall_s']:8.3f} {r['cpu_s']:8.3f} {r['cpu_s'] / r['wall_s']:8.2f} "
+                  f"{r['case_cycles_per_s']:10.3f} {r['case_cycles_per_cpu_s']:9.3f} "
+                  f"{r['ms_per_case_cycle']:8.2f} {r['speedup_vs_B1']:9.2f} "
+                  f"{r['cpu_speedup_vs_B1']:10.2f} {r['peak_rss_MB']:11.1f}{extra}")
+    print("(1* = B = 1 rerun after the batches (drift check); 'vs B=1' divides by the pooled "
+          "B = 1 runs; cc/cpu-s and 'cpu vs B=1' use process CPU time, less sensitive to other "
+          "load on a shared machine)")
     print("(cc = case-cycle; fs = face-step; film solves/fs = 2 x Newton iterations + 1; "
           "sweeps/fs = active-set passes = Thomas sweeps per face-step; node-upd/s = film "
           "nodes x sweeps x faces x steps x case-cycles / run_model wall time)")
@@ -435,6 +461,7 @@ def print_tables(report: dict) -> None:
     print()
     print(f"batch_gain (coupled)      = {report['batch_gain']:.2f}  "
           f"(per-case time at B=1 / at best B={report['best_B_coupled']})")
+    print(f"batch_gain_cpu (coupled)  = {report['batch_gain_cpu']:.2f}  (same, process CPU time)")
     print(f"batch_gain_gas            = {report['batch_gain_gas']:.2f}  "
           f"(best B={report['best_B_gas']})")
     print(f"projected_10k_s           = {report['projected_10k_s']:.0f} s "
@@ -474,7 +501,7 @@ def main() -> int:
         print(f"[bench {time.perf_counter() - t_start:6.0f} s] {msg}", file=sys.stderr,
               flush=True)
 
-    report = {"runs": {"gas": [], "coupled": []}, "settings": {
+    report = {"runs": {"gas": [], "coupled": []}, "b1_again": {}, "settings": {
         "gas_batches": args.gas_batches, "coupled_batches": args.coupled_batches,
         "coupled_cycles": args.cycles, "gas_cycles": args.gas_cycles, "pool": args.pool,
         "min_cases": args.min_cases, "operating_point": POINT,
@@ -488,7 +515,14 @@ def main() -> int:
             r = run_worker(phys, B, cyc, args.pool, args.min_cases)
             report["runs"][phys].append(r)
             log(f"  {r['wall_s']:.2f} s wall, {r['case_cycles'] / r['wall_s']:.2f} case-cycles/s")
-        summarize(report["runs"][phys])
+        again = None
+        if 1 in sizes and len(sizes) > 1:
+            # B = 1 once more after the big batches: the drift of a shared machine over the
+            # physics' measurements; the B = 1 reference pools both runs
+            log(f"{phys} B=1 again (drift check) ...")
+            again = run_worker(phys, 1, cyc, args.pool, args.min_cases)
+            report["b1_again"][phys] = again
+        summarize(report["runs"][phys], again)
     report["memory"] = {p: fit_memory(rows) for p, rows in report["runs"].items() if rows}
     log("convergence cycles of the nominal cases ...")
     report["convergence"] = {p: convergence_cycles(p) for p in ("gas", "coupled")}
@@ -505,11 +539,16 @@ def main() -> int:
     proj = {}
     for phys in ("gas", "coupled"):
         b = best(report["runs"][phys])
-        b1 = next((r for r in report["runs"][phys] if r["B"] == 1), None)
+        has1 = any(r["B"] == 1 for r in report["runs"][phys])
         report[f"best_{phys}"] = b
         report[f"best_B_{phys}"] = b["B"] if b else None
-        gain = (b["case_cycles_per_s"] / b1["case_cycles_per_s"]) if (b and b1) else float("nan")
-        report["batch_gain" if phys == "coupled" else "batch_gain_gas"] = gain
+        gain = gain_cpu = float("nan")
+        if b and has1:
+            w1, c1 = b1_rate(report["runs"][phys], report["b1_again"].get(phys))
+            gain, gain_cpu = b["case_cycles_per_s"] / w1, b["case_cycles_per_cpu_s"] / c1
+        suffix = "" if phys == "coupled" else "_gas"
+        report["batch_gain" + suffix] = gain
+        report["batch_gain_cpu" + suffix] = gain_cpu
         cyc = report["convergence"][phys]["cycles"]
         over = report["store"][phys]["overhead_per_case_s"]
         proj[phys] = (10000 * cyc / b["case_cycles_per_s"] + 10000 * over) if b else float("nan")
@@ -531,7 +570,7 @@ def main() -> int:
         "MB_per_case": "MiB per case (fit)", "node_updates_per_s": "1/s (wall)",
         "film_solves_per_face_step": "1 (2 x Newton + 1, derived)",
         "sweeps_per_face_step": "1 (active-set passes = Thomas sweeps)",
-        "batch_gain": "1", "projected_10k_s": "s", "projected_10k_gas_s": "s",
+        "batch_gain": "1 (wall)", "batch_gain_cpu": "1 (CPU)", "projected_10k_s": "s", "projected_10k_gas_s": "s",
         "overhead_per_case_s": "s", "store_bytes_per_case": "bytes"}
     print_tables(report)
     if args.json:

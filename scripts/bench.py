@@ -24,8 +24,10 @@ What is measured, and how (the choices this script makes):
   cache), then times ``ringsim_ti.model.run_model(cases)`` (the whole model:
   batch building, kernels, oil consumption, result assembly) with wall time
   (perf_counter) and process CPU time (all threads). Small batches are run
-  ``repeats`` times (so that at least ``--min-cases`` cases are timed) and the
-  mean per run is reported. Its peak RSS (getrusage ru_maxrss) is read after
+  ``repeats`` times (so that at least ``--min-cases`` cases are timed), each
+  repeat on the next B samples of the pool, and the mean per run is reported
+  (the samples' work differs: the gas flow's RK4 sub-steps per cycle vary ~4x
+  across the tolerance study's samples, so one fixed sample would bias B = 1). Its peak RSS (getrusage ru_maxrss) is read after
   the timed runs; MB = a + b B is fitted over the batch sizes of a physics
   and b is the memory per case.
 * Drift check: B = 1 runs once more after the physics' largest batch; the
@@ -138,45 +140,57 @@ def study_cases(physics: str, B: int, cycles: int, pool: int, seed: int | None =
 
 
 def worker(spec: dict) -> dict:
+    """Time run_model on `repeats` batches of B cases: batch r holds pool samples r B ..
+    (r + 1) B - 1 (cyclic), so a small batch's mean is over repeats x B different samples
+    (their work differs: the gas flow's RK4 sub-steps per cycle vary ~4x across samples)."""
     from ringsim_ti.model import run_model
 
     physics, B, cycles, repeats = spec["physics"], spec["B"], spec["cycles"], spec["repeats"]
     t0 = time.perf_counter()
-    cases = study_cases(physics, B, cycles, spec["pool"])
+    cases_all = study_cases(physics, B * repeats, cycles, spec["pool"])
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
-    run_model(cases[:1])                       # compile / load the kernels, warm up
+    run_model(cases_all[:1])                   # compile / load the kernels, warm up
     t_warm = time.perf_counter() - t0
     rss_warm = maxrss_mb()
     wall = cpu = 0.0
-    res = None
-    for _ in range(repeats):
+    per = {k: [] for k in ("cycles", "substeps", "passes", "newton", "nodes")}
+    status, F, n_steps = [], 0, 0
+    for r in range(repeats):
+        cases = cases_all[r * B:(r + 1) * B]
         t0, c0 = time.perf_counter(), time.process_time()
         res = run_model(cases)
         wall += time.perf_counter() - t0
         cpu += time.process_time() - c0
+        per["cycles"].append(np.asarray(res.cycles, dtype=float))
+        per["substeps"].append(np.asarray(res.gas.substeps, dtype=float))
+        status += list(res.status)
+        n_steps = int(res.gas.crank_angle.size)
+        if res.lube is not None:
+            F = len(res.lube.face_names)
+            per["passes"].append(np.asarray(res.lube.film_passes_mean, dtype=float))
+            per["newton"].append(np.asarray(res.lube.newton_iterations_mean, dtype=float))
+            per["nodes"].append(np.array([c.numerics.profile_nodes for c in cases], float))
+    per = {k: np.concatenate(v) if v else None for k, v in per.items()}
     out = {"physics": physics, "B": B, "cycles": cycles, "repeats": repeats,
+           "distinct_samples": min(B * repeats, spec["pool"]),
            "wall_s": wall / repeats, "cpu_s": cpu / repeats,
-           "case_cycles": int(np.sum(res.cycles)),
-           "failed": int(sum(s != "ok" and not s.startswith("not periodic")
-                             for s in res.status)),
+           "case_cycles": int(round(per["cycles"].sum() / repeats)),
+           "failed": int(sum(s != "ok" and not s.startswith("not periodic") for s in status)),
            "build_s": t_build, "warmup_s": t_warm, "rss_after_warmup_MB": rss_warm,
            "peak_rss_MB": maxrss_mb(), "threads": len(os.sched_getaffinity(0)),
-           "n_steps": int(res.gas.crank_angle.size),
-           "rk4_substeps_per_case_cycle": float(np.mean(res.gas.substeps))}
-    lu = res.lube
-    if lu is not None:
-        F = len(lu.face_names)
-        nodes = np.array([c.numerics.profile_nodes for c in cases], dtype=float)
-        cyc = np.asarray(res.cycles, dtype=float)
-        passes = np.asarray(lu.film_passes_mean, dtype=float)
-        newton = np.asarray(lu.newton_iterations_mean, dtype=float)
+           "n_steps": n_steps,
+           "rk4_substeps_per_case_cycle": float(per["substeps"].mean()),
+           "rk4_substeps_per_case_cycle_max_case": float(per["substeps"].max())}
+    if F:
+        passes, newton, nodes = per["passes"], per["newton"], per["nodes"]
         out.update(faces=F, film_nodes=float(nodes.mean()),
                    newton_per_face_step=float(newton.mean()),
                    film_solves_per_face_step=float(2.0 * newton.mean() + 1.0),
                    sweeps_per_face_step=float(passes.mean()),
                    sweeps_per_face_step_max_case=float(passes.max()),
-                   node_updates=float(np.sum(nodes * passes * cyc) * F * out["n_steps"]))
+                   node_updates=float(np.sum(nodes * passes * per["cycles"]) * F * n_steps
+                                      / repeats))
     return out
 
 
@@ -428,6 +442,10 @@ def print_tables(report: dict) -> None:
           "sweeps/fs = active-set passes = Thomas sweeps per face-step; node-upd/s = film "
           "nodes x sweeps x faces x steps x case-cycles / run_model wall time)")
     print()
+    for r in report["runs"].get("gas", []):
+        print(f"gas B={r['B']:<5d} RK4 sub-steps per case-cycle: mean {r['rk4_substeps_per_case_cycle']:.0f},"
+              f" largest case {r['rk4_substeps_per_case_cycle_max_case']:.0f} "
+              f"({r['distinct_samples']} samples timed)")
     for phys, m in report["memory"].items():
         print(f"memory {phys:8}: peak RSS = {m['MB_intercept']:.1f} MB + "
               f"{m['MB_per_case']:.4f} MB/case x B (least-squares fit over the batches)")
@@ -479,7 +497,7 @@ def main() -> int:
     ap.add_argument("--cycles", type=int, default=2, help="fixed cycles per coupled case (>= 2)")
     ap.add_argument("--gas-cycles", type=int, default=2, help="fixed cycles per gas case (>= 2)")
     ap.add_argument("--pool", type=int, default=256, help="distinct study samples per batch")
-    ap.add_argument("--min-cases", type=int, default=8,
+    ap.add_argument("--min-cases", type=int, default=16,
                     help="small batches are repeated until this many cases are timed")
     ap.add_argument("--study-samples", type=int, default=8,
                     help="samples of the end-to-end study that measures the store overhead")

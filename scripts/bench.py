@@ -81,9 +81,11 @@ What is measured, and how (the choices this script makes):
 Duration (kernels cached): the coupled model costs 0.1-0.25 s per case-cycle
 and core (0.24 s measured at B = 1), so the default coupled B = 1024 x 2
 cycles alone is 4-11 min. Measured on the 2-core development machine shared
-with other sessions (load average 4-8): full default 1012 s (17 min; coupled
-B = 1024: 658 s, B = 256: 215 s, gas B = 4096: 57 s); ``--quick`` (gas 1, 16,
-256; coupled 1, 4, 16; 4 study samples) 118 s. The first coupled run of a
+with other sessions (load average 4-8): full default 737-1012 s (12-17 min;
+coupled B = 1024: 418-658 s, B = 256: 154-215 s, gas B = 4096: 57-63 s);
+``--quick`` (gas 1, 16, 256; coupled 1, 4, 16; 4 study samples) 63-118 s.
+On such a machine the same B = 1 run drifts by up to 1.7x within one run
+(the "1*" row): read the CPU-time ratios next to the wall-time ones. The first coupled run of a
 fresh cache compiles the ring-pack kernel (80-200 s; RINGSIM_TI_CACHE).
 """
 from __future__ import annotations

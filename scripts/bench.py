@@ -38,11 +38,11 @@ What is measured, and how (the choices this script makes):
 * Counters (coupled; from the face traces the model returns, i.e. the LAST
   cycle run, extrapolated to all timed cycles):
   - Newton iterations per face-step: ``res.lube.newton_iterations_mean``;
-  - film solves per face-step = 2 x Newton iterations + 1, exact from the loop
-    of kernels/equilibrium.py::equilibrium_face (every Newton iteration solves
-    the film at u and at u + du_fd, and the converged / last stage-0 evaluation
-    is one more solve; film_shear and contact_load are not film solves). There
-    is no film-solve counter in the model; this is derived, not counted;
+  - film solves per face-step: ``res.lube.film_solves_mean`` (counted by the
+    secant equilibrium search); on older code without that counter, 2 x Newton
+    iterations + 1, exact from its finite-difference loop (every Newton
+    iteration solved the film at u and at u + du_fd, plus the last base
+    evaluation);
   - Thomas sweeps per face-step = active-set passes summed over the face-step's
     film solves (``res.lube.film_passes_mean``: equilibrium's R_PASSES adds
     every solve's O_PASSES; each pass assembles the tridiagonal rows and runs
@@ -70,13 +70,18 @@ What is measured, and how (the choices this script makes):
   ringsim_ti.study.run_study into a temporary HDF5 store; overhead = (study
   wall time - wall time inside run_model) / cases (resolving the samples,
   writing chunks, summary).
+* Warm-started cycles (where the code has ringsim_ti.warm_start, a study's
+  default): the nominal case run to convergence, then ``--warm-samples`` samples
+  of the coupled study started from its end state and run to convergence.
 * Projection of a 10,000-sample study (one operating point):
-      projected_10k_s = 10000 x cycles_to_converge / (case-cycles/s at the
-                        best measured B) + 10000 x store overhead per case
-  and the same for the gas flow. It assumes every sample needs the nominal
-  case's cycle count (the coupled samples of the tolerance study need 22-44,
-  README of the study file) and that the study's chunks are as large as the
-  best B (study_memory may choose smaller chunks).
+      projected_10k_s = (10000 x cycles_to_converge + nominal_cycles_once)
+                        / (case-cycles/s at the best measured B)
+                        + 10000 x store overhead per case
+  and the same for the gas flow. cycles_to_converge is the warm-started
+  samples' mean (coupled, with warm start; nominal_cycles_once = the nominal's
+  own run) or the nominal case's cold cycle count (gas flow; coupled without
+  warm start; nominal_cycles_once = 0). It assumes the study's chunks are as
+  large as the best B (study_memory may choose smaller chunks).
 
 Duration (kernels cached): the coupled model costs 0.1-0.25 s per case-cycle
 and core (0.24 s measured at B = 1), so the default coupled B = 1024 x 2
@@ -156,7 +161,7 @@ def worker(spec: dict) -> dict:
     t_warm = time.perf_counter() - t0
     rss_warm = maxrss_mb()
     wall = cpu = 0.0
-    per = {k: [] for k in ("cycles", "substeps", "passes", "newton", "nodes")}
+    per = {k: [] for k in ("cycles", "substeps", "passes", "newton", "solves", "nodes")}
     status, F, n_steps = [], 0, 0
     for r in range(repeats):
         cases = cases_all[r * B:(r + 1) * B]
@@ -172,6 +177,10 @@ def worker(spec: dict) -> dict:
             F = len(res.lube.face_names)
             per["passes"].append(np.asarray(res.lube.film_passes_mean, dtype=float))
             per["newton"].append(np.asarray(res.lube.newton_iterations_mean, dtype=float))
+            solves = getattr(res.lube, "film_solves_mean", None)   # counted since the secant
+            per["solves"].append(np.asarray(solves if solves is not None else
+                                            2.0 * np.asarray(res.lube.newton_iterations_mean)
+                                            + 1.0, dtype=float))
             per["nodes"].append(np.array([c.numerics.profile_nodes for c in cases], float))
     per = {k: np.concatenate(v) if v else None for k, v in per.items()}
     out = {"physics": physics, "B": B, "cycles": cycles, "repeats": repeats,
@@ -188,7 +197,7 @@ def worker(spec: dict) -> dict:
         passes, newton, nodes = per["passes"], per["newton"], per["nodes"]
         out.update(faces=F, film_nodes=float(nodes.mean()),
                    newton_per_face_step=float(newton.mean()),
-                   film_solves_per_face_step=float(2.0 * newton.mean() + 1.0),
+                   film_solves_per_face_step=float(per["solves"].mean()),
                    sweeps_per_face_step=float(passes.mean()),
                    sweeps_per_face_step_max_case=float(passes.max()),
                    node_updates=float(np.sum(nodes * passes * per["cycles"]) * F * n_steps
@@ -350,6 +359,31 @@ def convergence_cycles(physics: str) -> dict:
             "status": res.status[0]}
 
 
+def warm_cycles(samples: int) -> dict | None:
+    """Cycles to converge of the coupled study's first ``samples`` samples started from
+    the nominal case's converged state, as a study does by default ([design]
+    warm_start); None where the code has no warm start."""
+    try:
+        from ringsim_ti.warm_start import nominal_states
+    except ImportError:
+        return None
+    from ringsim_ti.case import resolve_cases
+    from ringsim_ti.model import run_model
+    from ringsim_ti.study import load_study
+
+    study = load_study(PHYSICS["coupled"]["study"])
+    nominal = resolve_cases(study.base, only={POINT})
+    t0 = time.perf_counter()
+    states, res0 = nominal_states(nominal)
+    cases = [resolve_cases(study.base, study.sets_for(i), only={POINT})[0]
+             for i in range(samples)]
+    res = run_model(cases, warm=states * samples)
+    return {"nominal_cycles": int(res0.cycles[0]), "samples": samples,
+            "cycles": [int(c) for c in res.cycles], "mean_cycles": float(res.cycles.mean()),
+            "warm_started": int(np.sum(res.gas.warm_started)),
+            "converged": int(np.sum(res.converged)), "wall_s": time.perf_counter() - t0}
+
+
 def store_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
     """End-to-end run_study of `samples` samples (fixed cycles); overhead outside run_model."""
     import ringsim_ti.model as model
@@ -474,6 +508,12 @@ def print_tables(report: dict) -> None:
     for phys, c in report["convergence"].items():
         print(f"convergence {phys:8}: nominal {POINT} {c['cycles']} cycles "
               f"(converged {c['converged']}, period {c['period']}, {c['wall_s']:.1f} s)")
+    w = report.get("warm_start")
+    if w:
+        print(f"warm start: nominal {w['nominal_cycles']} cycles once, then {w['samples']} "
+              f"samples {w['mean_cycles']:.2f} cycles on average ({min(w['cycles'])}-"
+              f"{max(w['cycles'])}; warm-started {w['warm_started']}, converged "
+              f"{w['converged']}; {w['wall_s']:.1f} s)")
     for phys, s in report["store"].items():
         print(f"store {phys:8}: run_study of {s['samples']} cases: {s['study_wall_s']:.2f} s, "
               f"{s['run_model_s']:.2f} s in run_model -> overhead {s['overhead_per_case_s']:.4f} "
@@ -503,6 +543,9 @@ def main() -> int:
                     help="small batches are repeated until this many cases are timed")
     ap.add_argument("--study-samples", type=int, default=8,
                     help="samples of the end-to-end study that measures the store overhead")
+    ap.add_argument("--warm-samples", type=int, default=8,
+                    help="coupled study samples run warm-started to convergence for the "
+                         "projection's cycle count (0: use the nominal's cold cycles)")
     ap.add_argument("--quick", action="store_true",
                     help="gas 1 16 256, coupled 1 4 16, study 4 samples (~2-3 min)")
     ap.add_argument("--json", type=Path, help="write every number here")
@@ -546,6 +589,9 @@ def main() -> int:
     report["memory"] = {p: fit_memory(rows) for p, rows in report["runs"].items() if rows}
     log("convergence cycles of the nominal cases ...")
     report["convergence"] = {p: convergence_cycles(p) for p in ("gas", "coupled")}
+    if args.warm_samples:
+        log(f"warm-started cycles of {args.warm_samples} coupled study samples ...")
+        report["warm_start"] = warm_cycles(args.warm_samples)
     log("store overhead (end-to-end studies) ...")
     report["store"] = {p: store_overhead(p, args.study_samples) for p in ("gas", "coupled")}
     log("NumPy / Taichi reference film pass ...")
@@ -569,19 +615,26 @@ def main() -> int:
         suffix = "" if phys == "coupled" else "_gas"
         report["batch_gain" + suffix] = gain
         report["batch_gain_cpu" + suffix] = gain_cpu
-        cyc = report["convergence"][phys]["cycles"]
+        cyc, once = report["convergence"][phys]["cycles"], 0
+        warm = report.get("warm_start") if phys == "coupled" else None
+        if warm:   # a study's samples start from its nominal case, run once to convergence
+            cyc, once = warm["mean_cycles"], warm["nominal_cycles"]
         over = report["store"][phys]["overhead_per_case_s"]
-        proj[phys] = (10000 * cyc / b["case_cycles_per_s"] + 10000 * over) if b else float("nan")
+        model_s = (10000 * cyc + once) / b["case_cycles_per_s"] if b else float("nan")
+        proj[phys] = model_s + 10000 * over
         report[f"projected_10k_breakdown_{phys}"] = {
-            "cycles_to_converge": cyc, "best_case_cycles_per_s": b["case_cycles_per_s"] if b
-            else None, "model_s": 10000 * cyc / b["case_cycles_per_s"] if b else None,
-            "store_overhead_s": 10000 * over}
+            "cycles_to_converge": cyc, "nominal_cycles_once": once,
+            "best_case_cycles_per_s": b["case_cycles_per_s"] if b else None,
+            "model_s": model_s, "store_overhead_s": 10000 * over}
         report[f"case_cycles_per_s_{phys}"] = {str(r["B"]): r["case_cycles_per_s"]
                                                for r in report["runs"][phys]}
     report["projected_10k_s"] = proj["coupled"]
     report["projected_10k_gas_s"] = proj["gas"]
-    report["formula"] = ("projected_10k = 10000 x cycles_to_converge(nominal) / "
-                         "case_cycles_per_s(best B) + 10000 x store_overhead_per_case_s")
+    report["formula"] = ("projected_10k = (10000 x cycles_to_converge + nominal_cycles_once)"
+                         " / case_cycles_per_s(best B) + 10000 x store_overhead_per_case_s; "
+                         "coupled with warm start: cycles_to_converge = mean cycles of the "
+                         "warm-started study samples, nominal_cycles_once = the nominal run; "
+                         "else the nominal case's cold cycles and 0")
     report["bench_wall_s"] = time.perf_counter() - t_start
     report["units"] = {
         "wall_s": "s per timed run_model call", "cpu_s": "s process CPU (all threads)",

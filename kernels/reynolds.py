@@ -83,6 +83,10 @@ Array conventions (float64, leading axis = row r; the full-cycle solver uses
 one row per (case, ring face)):
 
 - ``par[r, P_*]`` row parameters (SI), columns below; P_NODES <= the arrays' width;
+  with P_FTAB = 1 also ``par[r, N_PAR:]``, the row's Patir-Cheng factors tabulated
+  in H = h/sigma (:mod:`flow_tables`, built by :func:`with_flow_tables` from the closed
+  forms of :mod:`flow_factors`; interpolated at every node where it covers H, the closed
+  forms elsewhere; within 2e-8 of them, so that a film differs by round-off level only);
 - ``prof[r, k]`` tabulated profile heights y [m] over x in [-b/2, b/2]
   (read when P_PROFILE = 1; a (R, 2) dummy otherwise);
 - ``film[r, FILM_*, j]`` film state at the face's nodes in x order
@@ -92,9 +96,11 @@ one row per (case, ring face)):
 - ``wk[r, W_*, i]`` work rows along the flow;
 - ``out[r, O_*]`` results, columns below.
 """
+import numpy as np
 import taichi as ti
 
 from . import flow_factors as ff
+from . import flow_tables as ft
 
 # ---- row parameter columns of par[r, :] ---------------------------------------
 P_B = 0          # ring (face) height b [m]
@@ -121,7 +127,10 @@ P_MUCT = 20      # asperity friction coefficient [-]
 P_CAVITY = 21    # 0: partial film vented to the side's gas (the ring pack); 1: one cavitation
                  # pressure P_PCAV at every interior node (the classical JFO benchmarks)
 P_PCAV = 22      # cavitation pressure of P_CAVITY = 1 [Pa]
-N_PAR = 23
+P_FTAB = 23      # 1: par[r, N_PAR:] holds the row's flow-factor table (with_flow_tables);
+                 # 0: the closed forms at every node
+N_PAR = 24
+N_PAR_TABLE = N_PAR + ft.WIDTH   # width of par with the flow-factor tables
 
 # ---- film state rows of film[r, :, j] (x order) -------------------------------
 FILM_P = 0       # pressure [Pa]
@@ -271,6 +280,53 @@ def gas_load(r, par: ti.template(), prof: ti.template()):
 
 
 @ti.func
+def _table_stencil(r, H, par: ti.template()):
+    """Stencil of row r's flow-factor table at H [-] (:func:`flow_tables.stencil`); column
+    -1 without a table (P_FTAB = 0) or outside it: then the closed forms."""
+    st = ti.Vector([0.0, 0.0, 0.0, 0.0, -1.0])
+    if par[r, P_FTAB] > 0.5:
+        st = ft.stencil(r, H, par, N_PAR)
+    return st
+
+
+@ti.func
+def _flow_closed(H, s1, s2, kx, ks1, ks2):
+    """Vector(phi_x, phi_s) [-] of the pair at H [-] from the closed forms (flow_factors)."""
+    return ti.Vector([ff.phi_x_c(H, kx), ff.phi_s_pair(H, s1, s2, ks1, ks2)])
+
+
+@ti.func
+def _shear_closed(H, s1, s2, kf1, kf2, kfx):
+    """Vector(phi_f + phi_fs, phi_fp) [-] of the pair at H [-] from the closed forms."""
+    return ti.Vector([ff.phi_f(H) + ff.phi_fs_pair(H, s1, s2, kf1, kf2), ff.phi_fp_c(H, kfx)])
+
+
+@ti.func
+def _flow_factors(r, H, s1, s2, kx, ks1, ks2, par: ti.template()):
+    """Vector(phi_x, phi_s) [-] of row r at H [-]: its table where it covers H, else the
+    closed forms (kx, ks1, ks2: their coefficients)."""
+    st = _table_stencil(r, H, par)
+    v = ti.Vector([0.0, 0.0])
+    if st[4] >= 0.0:
+        v = ti.Vector([ft.value(r, st, ft.F_PHIX, par), ft.value(r, st, ft.F_PHIS, par)])
+    else:
+        v = _flow_closed(H, s1, s2, kx, ks1, ks2)
+    return v
+
+
+@ti.func
+def _shear_factors(r, H, s1, s2, kf1, kf2, kfx, par: ti.template()):
+    """Vector(phi_f + phi_fs, phi_fp) [-] of row r at H [-]: table or closed forms."""
+    st = _table_stencil(r, H, par)
+    v = ti.Vector([0.0, 0.0])
+    if st[4] >= 0.0:
+        v = ti.Vector([ft.value(r, st, ft.F_FC, par), ft.value(r, st, ft.F_FP, par)])
+    else:
+        v = _shear_closed(H, s1, s2, kf1, kf2, kfx)
+    return v
+
+
+@ti.func
 def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), wk: ti.template()):
     """Face conductances and Couette fluxes, node mean gaps and gas pressures of row r at
     minimum gap hmin [m] (work rows W_G, W_C, W_HT, W_CN, W_PG)."""
@@ -298,9 +354,9 @@ def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), wk: ti.te
         phx = 1.0
         cou = h
         if rough:
-            H = h / sig
-            phx = ff.phi_x_c(H, kx)
-            cou = ff.mean_gap(h, sig) + sig * ff.phi_s_pair(H, s1, s2, ks1, ks2)
+            fl = _flow_factors(r, h / sig, s1, s2, kx, ks1, ks2, par)
+            phx = fl[0]
+            cou = ff.mean_gap(h, sig) + sig * fl[1]
         if k < n - 1:
             wk[r, W_G, k] = phx * h * h * h / (12.0 * eta * ds)
             wk[r, W_C, k] = u * cou
@@ -650,6 +706,7 @@ def film_ends(r, hmin, par: ti.template(), prof: ti.template(), wk: ti.template(
             rough = par[r, P_ROUGH] > 0.5
             rg = roughness(r, par)
             sig = ti.sqrt(rg[0] * rg[0] + rg[1] * rg[1])
+            kx = ff.pressure_flow_coefs(gamma_x(rg[0], rg[1], rg[2], rg[3]))
             ks1 = ff.shear_flow_coefs(rg[2])
             ks2 = ff.shear_flow_coefs(rg[3])
             u = 0.5 * ti.abs(par[r, P_U])
@@ -662,7 +719,8 @@ def film_ends(r, hmin, par: ti.template(), prof: ti.template(), wk: ti.template(
                 h = hmin + face_profile(r, sgn * mid, par, prof)
                 cou = h
                 if rough:
-                    cou = ff.mean_gap(h, sig) + sig * ff.phi_s_pair(h / sig, rg[0], rg[1], ks1, ks2)
+                    fl = _flow_factors(r, h / sig, rg[0], rg[1], kx, ks1, ks2, par)
+                    cou = ff.mean_gap(h, sig) + sig * fl[1]
                 if u * cou < q_t:
                     lo = mid
                 else:
@@ -789,9 +847,9 @@ def film_shear(r, hmin, par: ti.template(), prof: ti.template(), wk: ti.template
         fc = 1.0
         fp = 1.0
         if rough:
-            H = h / sig
-            fc = ff.phi_f(H) + ff.phi_fs_pair(H, s1, s2, kf1, kf2)
-            fp = ff.phi_fp_c(H, kfx)
+            sh = _shear_factors(r, h / sig, s1, s2, kf1, kf2, kfx, par)
+            fc = sh[0]
+            fp = sh[1]
         dp = wk[r, W_P, i + 1] - wk[r, W_P, i]
         w = 1.0
         if dp <= 0.0:
@@ -832,3 +890,61 @@ def read_iterate(wk: ti.types.ndarray(dtype=ti.f64, ndim=3),
             nodes[r, 0, j] = wk[r, W_P, i]
             nodes[r, 1, j] = wk[r, W_TH, i]
             nodes[r, 2, j] = wk[r, W_HT, i]
+
+
+@ti.kernel
+def _fill_flow_tables(par: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+    """Flow-factor table of every rough row of par (width N_PAR_TABLE) from the closed
+    forms at the grid nodes of :mod:`flow_tables`; sets P_FTAB (0 for smooth rows)."""
+    for r in range(par.shape[0]):
+        rg = roughness(r, par)
+        # the table starts where phi_x's clamp ends (>= 0.5, that of all other fits)
+        h0 = ff.pressure_flow_coefs(gamma_x(rg[0], rg[1], rg[2], rg[3]))[3]
+        par[r, N_PAR + ft.T_H0] = h0
+        par[r, N_PAR + ft.T_RD0] = ft.SEG_STEPS[0] / (ft.H_SPLIT[0] - h0)
+        par[r, P_FTAB] = 0.0
+        if par[r, P_ROUGH] > 0.5:
+            par[r, P_FTAB] = 1.0
+    for r, k in ti.ndrange(par.shape[0], ft.N_NODES):
+        if par[r, P_FTAB] > 0.5:
+            rg = roughness(r, par)
+            kgx = gamma_x(rg[0], rg[1], rg[2], rg[3])
+            H = ft.node_h(k, par[r, N_PAR + ft.T_H0])
+            fl = _flow_closed(H, rg[0], rg[1], ff.pressure_flow_coefs(kgx),
+                              ff.shear_flow_coefs(rg[2]), ff.shear_flow_coefs(rg[3]))
+            sh = _shear_closed(H, rg[0], rg[1], ff.shear_stress_coefs(rg[2]),
+                               ff.shear_stress_coefs(rg[3]), ff.shear_stress_coefs(kgx))
+            c = N_PAR + ft.T_DATA + ft.N_F * k
+            par[r, c + ft.F_PHIX] = fl[0]
+            par[r, c + ft.F_PHIS] = fl[1]
+            par[r, c + ft.F_FC] = sh[0]
+            par[r, c + ft.F_FP] = sh[1]
+
+
+def with_flow_tables(par: np.ndarray) -> np.ndarray:
+    """par (R, >= N_PAR) -> a new (R, N_PAR_TABLE) array with the same row parameters and
+    every rough row's flow-factor table (P_FTAB = 1). Build it once the roughness columns
+    P_SIG1..P_GAM2 and P_ROUGH are final: the table is not updated when they change."""
+    out = np.zeros((par.shape[0], N_PAR_TABLE))
+    out[:, :N_PAR] = par[:, :N_PAR]
+    _fill_flow_tables(out)
+    return out
+
+
+@ti.kernel
+def flow_factor_samples(par: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                        H: ti.types.ndarray(dtype=ti.f64, ndim=1),
+                        vals: ti.types.ndarray(dtype=ti.f64, ndim=3)):
+    """Factors of every row r at every H[m] as the film uses them (table where P_FTAB = 1):
+    vals[r, m, flow_tables.F_*] (tests of the tables)."""
+    for r, m in ti.ndrange(par.shape[0], H.shape[0]):
+        rg = roughness(r, par)
+        kgx = gamma_x(rg[0], rg[1], rg[2], rg[3])
+        fl = _flow_factors(r, H[m], rg[0], rg[1], ff.pressure_flow_coefs(kgx),
+                           ff.shear_flow_coefs(rg[2]), ff.shear_flow_coefs(rg[3]), par)
+        sh = _shear_factors(r, H[m], rg[0], rg[1], ff.shear_stress_coefs(rg[2]),
+                            ff.shear_stress_coefs(rg[3]), ff.shear_stress_coefs(kgx), par)
+        vals[r, m, ft.F_PHIX] = fl[0]
+        vals[r, m, ft.F_PHIS] = fl[1]
+        vals[r, m, ft.F_FC] = sh[0]
+        vals[r, m, ft.F_FP] = sh[1]

@@ -199,7 +199,8 @@ def case_sizes(case: Case) -> tuple[int, int, int]:
     """Floats one case holds, by the field that sizes them: (crank-resolved floats
     (``numerics.crank_step``: pressures, flows, seating, the trace tables; for the coupled
     pack also the face and oil traces, the limit-cycle window of max_period + 1 cycles
-    and the per-ring results), liner nodes (``numerics.liner_node_spacing`` over the ring
+    and the per-ring results; with them each face's parameter row and flow-factor table,
+    a fixed size), liner nodes (``numerics.liner_node_spacing`` over the ring
     travel, each holding LINER_ARRAYS floats), face rows per film node
     (``numerics.profile_nodes``: each face's film state and work rows))."""
     n_rings = len(case.rings)
@@ -208,7 +209,7 @@ def case_sizes(case: Case) -> tuple[int, int, int]:
     liner_nodes = face_rows = 0
     if case.numerics.physics == "ring_pack":
         # imported only here: the coupled kernels cost ~0.3 s of a gas-flow `check`
-        from .kernels.reynolds import N_FILM, N_WK
+        from .kernels.reynolds import N_FILM, N_PAR_TABLE, N_WK
         from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
 
         k = case.numerics.max_period
@@ -220,6 +221,8 @@ def case_sizes(case: Case) -> tuple[int, int, int]:
         liner_nodes = int(span / case.numerics.liner_node_spacing) + 6
         face_rows = n_faces * (N_FILM + N_WK)
     crank = rows * int(round(720.0 / case.numerics.crank_step)) + 2 * TABLE_POINTS
+    if case.numerics.physics == "ring_pack":
+        crank += n_faces * N_PAR_TABLE   # each face's parameters and flow-factor table
     return crank, liner_nodes, face_rows
 
 

@@ -63,7 +63,8 @@ class LubeBatch:
     liner_temp: np.ndarray     # (B, NZ) [K]
     liner_z: np.ndarray        # (B, NZ) [m], NaN beyond a case's own nodes
     liner_nodes: np.ndarray    # (B,) nodes of each case's liner grid
-    par: np.ndarray            # (B*F, N_PAR)
+    par: np.ndarray            # (B*F, N_PAR); (B*F, N_PAR_TABLE) with the flow-factor tables
+                               # once a run has started (solver.run_cycles adds them)
     prof: np.ndarray           # (B*F, 2) unused profile table
     film: np.ndarray           # (B*F, N_FILM, N) film state of every face
     face_ring: list[int]       # ring index of each face

@@ -135,6 +135,10 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
         from .lubrication import build_lube_batch
 
         lube = lube_batch if lube_batch is not None else build_lube_batch(cases)
+        if lube.par.shape[1] < reynolds.N_PAR_TABLE:
+            # once per run, with Taichi up: each face's Patir-Cheng factors tabulated in
+            # H = h/sigma (kernels/flow_tables.py), interpolated at every film node
+            lube.par = reynolds.with_flow_tables(lube.par)
         F = lube.face_geom.shape[1]
         n = lube.n_nodes
         tab = contact.f52_table()

@@ -249,12 +249,16 @@ def test_chunk_size_from_memory_budget(base):
     # the coupled ring pack adds 4 faces x 17 traces and 6 oil traces, 10 x 3 ring traces and
     # the limit-cycle window of max_period = 6: 6 more face and oil traces, 7 x 3 pressures,
     # 6 x 2 flows; 5 liner arrays over stroke + lands + twice the rings (86.9 + 11.0 +
-    # 10.4 mm) at 25 um; the film state (4 rows) and work (15 rows) of 4 faces x 101 nodes
+    # 10.4 mm) at 25 um; the film state (4 rows) and work (15 rows) of 4 faces x 101 nodes;
+    # the parameter row with its flow-factor table of the 4 faces
+    from ringsim_ti.kernels.reynolds import N_PAR_TABLE
+
     coupled = dataclasses.replace(c, numerics=dataclasses.replace(c.numerics,
                                                                   physics="ring_pack"))
     liner_nodes = int((86.9e-3 * 1.002 + 11.0e-3 + 10.4e-3) / 25e-6) + 6
     assert case_bytes(coupled) == 4 * 8 * ((10 + 7 * (4 * 17 + 6) + 30 + 21 + 12) * 720
-                                           + 2 * 1440 + 5 * liner_nodes + 4 * 19 * 101)
+                                           + 2 * 1440 + 4 * N_PAR_TABLE + 5 * liner_nodes
+                                           + 4 * 19 * 101)
     assert chunk_samples_for(10 * per, per, 1, 100) == 10
     assert chunk_samples_for(10 * per, per, 2, 100) == 5
     assert chunk_samples_for(1, per, 1, 100) == 1

@@ -44,7 +44,7 @@ def held(lube_batch, liner, pools, film):
     B, F = pools.shape[:2]
     dz = lube_batch.lube[:, rp.LS_DZ]
     total = liner.sum(axis=1) * dz + pools.sum(axis=(1, 2))
-    par = lube_batch.par.reshape(B, F, rs.N_PAR)
+    par = lube_batch.par.reshape(B, F, -1)
     for f in range(F):
         n = par[:, f, rs.P_NODES].astype(int)
         m = film.reshape(B, F, rs.N_FILM, -1)[:, f, rs.FILM_M0]

@@ -364,9 +364,12 @@ def warm_cycles(samples: int) -> dict | None:
     the nominal case's converged state, as a study does by default ([design]
     warm_start); None where the code has no warm start."""
     try:
-        from ringsim_ti.warm_start import nominal_states
+        from ringsim_ti import warm_start
     except ImportError:
         return None
+    if ROOT not in Path(warm_start.__file__).resolve().parents:
+        return None   # an editable install of newer code answered for a checkout without it
+    nominal_states = warm_start.nominal_states
     from ringsim_ti.case import resolve_cases
     from ringsim_ti.model import run_model
     from ringsim_ti.study import load_study

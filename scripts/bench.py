@@ -28,8 +28,9 @@ What is measured, and how (the choices this script makes):
   repeat on the next B samples of the pool, and the mean per run is reported
   (the samples' work differs: the gas flow's RK4 sub-steps per cycle vary ~4x
   across the tolerance study's samples, so one fixed sample would bias B = 1). Its peak RSS (getrusage ru_maxrss) is read after
-  the timed runs; MB = a + b B is fitted over the batch sizes of a physics
-  and b is the memory per case.
+  the timed runs; the memory per case b is the slope of MB = a + b B between
+  the physics' two largest batches (a B = 1 worker that compiled the kernels
+  peaks at the compiler's memory).
 * Drift check: B = 1 runs once more after the physics' largest batch; the
   B = 1 reference of every ratio (batch_gain, "vs B=1") pools both B = 1 runs,
   and the table shows the rerun as "1*" so the drift of a shared machine is
@@ -426,8 +427,12 @@ def fit_memory(rows: list[dict]) -> dict:
     mb = np.array([r["peak_rss_MB"] for r in rows])
     if len(set(B)) < 2:
         return {"MB_per_case": float("nan"), "MB_intercept": float(mb[0])}
-    b, a = np.polyfit(B, mb, 1)
-    return {"MB_per_case": float(b), "MB_intercept": float(a)}
+    # the slope between the two largest batches: a B = 1 worker that compiled the kernels
+    # (a cold cache: ~1.7 GB for the coupled kernel) has a peak RSS of the compiler's
+    i, j = np.argsort(B)[-2:]
+    b = (mb[j] - mb[i]) / (B[j] - B[i])
+    return {"MB_per_case": float(b), "MB_intercept": float(mb[j] - b * B[j]),
+            "between_B": [int(B[i]), int(B[j])]}
 
 
 def b1_rate(rows: list[dict], again: dict | None) -> tuple[float, float]:
@@ -477,7 +482,7 @@ def print_tables(report: dict) -> None:
     print("(1* = B = 1 rerun after the batches (drift check); 'vs B=1' divides by the pooled "
           "B = 1 runs; cc/cpu-s and 'cpu vs B=1' use process CPU time, less sensitive to other "
           "load on a shared machine)")
-    print("(cc = case-cycle; fs = face-step; film solves/fs = 2 x Newton iterations + 1; "
+    print("(cc = case-cycle; fs = face-step; film solves/fs counted (older code: 2 x Newton iterations + 1); "
           "sweeps/fs = active-set passes = Thomas sweeps per face-step; node-upd/s = film "
           "nodes x sweeps x faces x steps x case-cycles / run_model wall time)")
     print()
@@ -487,7 +492,8 @@ def print_tables(report: dict) -> None:
               f"({r['distinct_samples']} samples timed)")
     for phys, m in report["memory"].items():
         print(f"memory {phys:8}: peak RSS = {m['MB_intercept']:.1f} MB + "
-              f"{m['MB_per_case']:.4f} MB/case x B (least-squares fit over the batches)")
+              f"{m['MB_per_case']:.4f} MB/case x B (slope between B = {m['between_B'][0]} and "
+              f"{m['between_B'][1]})")
     ref = report.get("numpy_reference")
     if ref:
         print()
@@ -643,7 +649,7 @@ def main() -> int:
         "wall_s": "s per timed run_model call", "cpu_s": "s process CPU (all threads)",
         "case_cycles_per_s": "1/s (wall)", "case_cycles_per_cpu_s": "1/s (CPU)",
         "ms_per_case_cycle": "ms (wall)", "peak_rss_MB": "MiB (ru_maxrss)",
-        "MB_per_case": "MiB per case (fit)", "node_updates_per_s": "1/s (wall)",
+        "MB_per_case": "MiB per case (slope between the two largest B)", "node_updates_per_s": "1/s (wall)",
         "film_solves_per_face_step": "1 (2 x Newton + 1, derived)",
         "sweeps_per_face_step": "1 (active-set passes = Thomas sweeps)",
         "batch_gain": "1 (wall)", "batch_gain_cpu": "1 (CPU)", "projected_10k_s": "s", "projected_10k_gas_s": "s",

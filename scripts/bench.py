@@ -66,18 +66,19 @@ What is measured, and how (the choices this script makes):
   are in the table next to the coupled model's rate.
 * Convergence cycles: the nominal EA111 2500rpm_100% case run once to
   convergence with its own numerics, coupled and gas flow alone.
-* Store overhead per case: a small study (``--study-samples`` samples of the
-  same study files, their numerics fixed to 2 cycles) run end to end by
-  ringsim_ti.study.run_study into a temporary HDF5 store; overhead = (study
-  wall time - wall time inside run_model) / cases (resolving the samples,
-  writing chunks, summary).
+* Store overhead: two small studies (``--study-samples`` samples and 16 times
+  (gas) or twice (coupled) as many, of the same study files, their numerics
+  fixed to 2 cycles) run end to end by ringsim_ti.study.run_study into a
+  temporary HDF5 store; overhead = study wall time - wall time inside
+  run_model (resolving the samples, writing chunks, summary), split into a
+  fixed part and a part per case by the two sizes.
 * Warm-started cycles (where the code has ringsim_ti.warm_start, a study's
   default): the nominal case run to convergence, then ``--warm-samples`` samples
   of the coupled study started from its end state and run to convergence.
 * Projection of a 10,000-sample study (one operating point):
       projected_10k_s = (10000 x cycles_to_converge + nominal_cycles_once)
                         / (case-cycles/s at the best measured B)
-                        + 10000 x store overhead per case
+                        + 10000 x store overhead per case + fixed overhead
   and the same for the gas flow. cycles_to_converge is the warm-started
   samples' mean (coupled, with warm start; nominal_cycles_once = the nominal's
   own run) or the nominal case's cold cycle count (gas flow; coupled without
@@ -388,7 +389,20 @@ def warm_cycles(samples: int) -> dict | None:
             "converged": int(np.sum(res.converged)), "wall_s": time.perf_counter() - t0}
 
 
-def store_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
+def store_overhead(physics: str, samples: int, factor: int) -> dict:
+    """Study overhead outside run_model: a fixed part (loading, sampling, creating the
+    store, the summary) and a part per case, from end-to-end studies of ``samples`` and
+    ``factor`` x ``samples`` samples (a small study alone would charge the fixed part to
+    its few cases)."""
+    small, large = (study_overhead(physics, n) for n in (samples, factor * samples))
+    per_case = ((large["overhead_s"] - small["overhead_s"])
+                / max(1, large["samples"] - small["samples"]))
+    return {"runs": [small, large], "overhead_per_case_s": max(0.0, per_case),
+            "overhead_fixed_s": small["overhead_s"] - per_case * small["samples"],
+            "store_bytes_per_case": large["store_bytes_per_case"]}
+
+
+def study_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
     """End-to-end run_study of `samples` samples (fixed cycles); overhead outside run_model."""
     import ringsim_ti.model as model
     from ringsim_ti.study import load_study, run_study
@@ -417,7 +431,7 @@ def store_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
         model.run_model = real
     n = outcome.n_cases
     return {"samples": n, "chunks": outcome.n_chunks, "study_wall_s": wall,
-            "run_model_s": inside[0], "overhead_per_case_s": (wall - inside[0]) / n,
+            "run_model_s": inside[0], "overhead_s": wall - inside[0],
             "store_bytes_per_case": size / n}
 
 
@@ -524,9 +538,11 @@ def print_tables(report: dict) -> None:
               f"{max(w['cycles'])}; warm-started {w['warm_started']}, converged "
               f"{w['converged']}; {w['wall_s']:.1f} s)")
     for phys, s in report["store"].items():
-        print(f"store {phys:8}: run_study of {s['samples']} cases: {s['study_wall_s']:.2f} s, "
-              f"{s['run_model_s']:.2f} s in run_model -> overhead {s['overhead_per_case_s']:.4f} "
-              f"s/case, {s['store_bytes_per_case'] / 1e3:.1f} kB/case")
+        runs = ", ".join(f"{r['samples']} cases {r['study_wall_s']:.2f} s ({r['run_model_s']:.2f} s "
+                         f"in run_model)" for r in s["runs"])
+        print(f"store {phys:8}: run_study of {runs} -> overhead {s['overhead_fixed_s']:.2f} s + "
+              f"{s['overhead_per_case_s']:.5f} s/case, "
+              f"{s['store_bytes_per_case'] / 1e3:.1f} kB/case")
     print()
     print(f"batch_gain (coupled)      = {report['batch_gain']:.2f}  "
           f"(per-case time at B=1 / at best B={report['best_B_coupled']})")
@@ -602,7 +618,8 @@ def main() -> int:
         log(f"warm-started cycles of {args.warm_samples} coupled study samples ...")
         report["warm_start"] = warm_cycles(args.warm_samples)
     log("store overhead (end-to-end studies) ...")
-    report["store"] = {p: store_overhead(p, args.study_samples) for p in ("gas", "coupled")}
+    report["store"] = {p: store_overhead(p, args.study_samples, f)
+                       for p, f in (("gas", 16), ("coupled", 2))}
     log("NumPy / Taichi reference film pass ...")
     nodes = int(report["runs"]["coupled"][0].get("film_nodes", 101)) \
         if report["runs"]["coupled"] else 101
@@ -630,17 +647,19 @@ def main() -> int:
             cyc, once = warm["mean_cycles"], warm["nominal_cycles"]
         over = report["store"][phys]["overhead_per_case_s"]
         model_s = (10000 * cyc + once) / b["case_cycles_per_s"] if b else float("nan")
-        proj[phys] = model_s + 10000 * over
+        fixed = report["store"][phys]["overhead_fixed_s"]
+        proj[phys] = model_s + 10000 * over + fixed
         report[f"projected_10k_breakdown_{phys}"] = {
             "cycles_to_converge": cyc, "nominal_cycles_once": once,
             "best_case_cycles_per_s": b["case_cycles_per_s"] if b else None,
-            "model_s": model_s, "store_overhead_s": 10000 * over}
+            "model_s": model_s, "store_overhead_s": 10000 * over + fixed}
         report[f"case_cycles_per_s_{phys}"] = {str(r["B"]): r["case_cycles_per_s"]
                                                for r in report["runs"][phys]}
     report["projected_10k_s"] = proj["coupled"]
     report["projected_10k_gas_s"] = proj["gas"]
     report["formula"] = ("projected_10k = (10000 x cycles_to_converge + nominal_cycles_once)"
-                         " / case_cycles_per_s(best B) + 10000 x store_overhead_per_case_s; "
+                         " / case_cycles_per_s(best B) + 10000 x store_overhead_per_case_s + "
+                         "store_overhead_fixed_s; "
                          "coupled with warm start: cycles_to_converge = mean cycles of the "
                          "warm-started study samples, nominal_cycles_once = the nominal run; "
                          "else the nominal case's cold cycles and 0")
@@ -653,7 +672,7 @@ def main() -> int:
         "film_solves_per_face_step": "1 (2 x Newton + 1, derived)",
         "sweeps_per_face_step": "1 (active-set passes = Thomas sweeps)",
         "batch_gain": "1 (wall)", "batch_gain_cpu": "1 (CPU)", "projected_10k_s": "s", "projected_10k_gas_s": "s",
-        "overhead_per_case_s": "s", "store_bytes_per_case": "bytes"}
+        "overhead_per_case_s": "s", "overhead_fixed_s": "s", "store_bytes_per_case": "bytes"}
     print_tables(report)
     if args.json:
         args.json.write_text(json.dumps(report, indent=1, default=float) + "\n")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -96,184 +97,237 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     is the case's own; GasResult.warm_started says where).
     """
     init_taichi(arch)
-    from .kernels.gasflow import (CS_P_CRANKCASE, CT_CHANGE, CT_FAIL_STEP, CT_MASS_IN,
-                                  CT_MASS_OUT, CT_SUBSTEPS, N_TOTALS, STATUS_NONFINITE,
-                                  STATUS_OK, STATUS_SUBSTEP_LIMIT, run_gas_cycle)
-
     batch = batch or build_gas_batch(cases)
-    B = batch.n_cases
     crank_step = _shared(cases, lambda c: c.numerics.crank_step, "numerics.crank_step")
     n_steps = int(round(720.0 / crank_step))
-    n_vol = batch.volumes.shape[1]
-    n_gas = batch.ring_gas.shape[1]
-    max_substeps = _shared(cases, lambda c: c.numerics.max_substeps, "numerics.max_substeps")
-    stability = _shared(cases, lambda c: c.numerics.stability_factor, "numerics.stability_factor")
-    tol = np.array([c.numerics.cycle_tolerance for c in cases])
-    min_cycles = np.array([c.numerics.min_cycles for c in cases])
-    max_cycles = np.array([c.numerics.max_cycles for c in cases])
-    # limit cycles of several cycles come from the ring pack's film jumps; the gas flow
-    # alone (a smooth ODE) is checked over one cycle, which keeps its batches lean
-    max_period = np.array([c.numerics.max_period if coupled else 1 for c in cases])
+    g = _gas_arrays(cases, batch, n_steps, coupled)
+    lu = _lube_arrays(cases, batch, lube_batch, warm, g, n_steps) if coupled else None
+    conv = _Convergence(cases, g, lu)
+    for cycle in range(1, int(conv.max_cycles.max()) + 1):
+        run_now = conv.active == 1
+        g.p_start[run_now] = g.p_state[run_now]
+        change = _run_one_cycle(g, lu, batch, conv.active, n_steps)
+        conv.cycles[run_now] += 1
+        done, failed, exhausted = conv.after_cycle(run_now, change)
+        _name_failures(conv.reason, failed, g, lu, crank_step)
+        conv.name_exhausted(exhausted, change)
+        conv.active[done | failed | exhausted] = 0
+        if lu is not None:
+            lu.aitken.push(conv.active == 1, lu.lube_totals)
+        if progress is not None:
+            progress(cycle, int(conv.active.sum()), int(conv.converged.sum()),
+                     int(((g.status != g.kernel.STATUS_OK) | exhausted).sum()))
+        if not conv.active.any():
+            break
+    return _results(cases, batch, g, lu, conv, n_steps, crank_step)
 
-    p_state = np.repeat(batch.scalars[:, CS_P_CRANKCASE:CS_P_CRANKCASE + 1], n_vol, axis=1)
-    p_start = p_state.copy()
-    work = np.zeros((B, n_vol, 4))
-    p_trace = np.zeros((B, n_vol, n_steps))
-    mdot_bb = np.zeros((B, n_steps))
-    mdot_back = np.zeros((B, n_steps))
-    seat = np.zeros((B, n_gas, n_steps))
-    totals = np.zeros((B, N_TOTALS))
-    status = np.zeros(B, dtype=np.int32)
-    active = np.ones(B, dtype=np.int32)
-    cycles = np.zeros(B, dtype=np.int64)
-    converged = np.zeros(B, dtype=np.int64)
-    reason = np.array(["ok"] * B, dtype=object)
-    history = []
+
+def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int, coupled: bool):
+    """The gas flow's state, traces and totals of a batch (start: crankcase pressure)."""
+    from .kernels import gasflow
+
+    B, n_vol, n_gas = batch.n_cases, batch.volumes.shape[1], batch.ring_gas.shape[1]
+    p_state = np.repeat(batch.scalars[:, gasflow.CS_P_CRANKCASE:gasflow.CS_P_CRANKCASE + 1],
+                        n_vol, axis=1)
     n_lanes, lane_block = lanes(B)
-    # the kernel evaporates nothing where the charge temperature is unknown (<= 0)
-    t_gas_table = np.where(np.isfinite(batch.t_gas_table), batch.t_gas_table, -1.0)
-    lube = None
-    if coupled:
-        from .kernels import contact, equilibrium, reynolds
-        from .kernels import ring_pack as rp
-        from .lubrication import build_lube_batch
+    return SimpleNamespace(
+        kernel=gasflow, coupled=coupled, p_state=p_state, p_start=p_state.copy(),
+        work=np.zeros((B, n_vol, 4)), p_trace=np.zeros((B, n_vol, n_steps)),
+        mdot_bb=np.zeros((B, n_steps)), mdot_back=np.zeros((B, n_steps)),
+        seat=np.zeros((B, n_gas, n_steps)), totals=np.zeros((B, gasflow.N_TOTALS)),
+        status=np.zeros(B, dtype=np.int32), n_lanes=n_lanes, lane_block=lane_block,
+        max_substeps=int(_shared(cases, lambda c: c.numerics.max_substeps,
+                                 "numerics.max_substeps")),
+        stability=float(_shared(cases, lambda c: c.numerics.stability_factor,
+                                "numerics.stability_factor")),
+        # the kernel evaporates nothing where the charge temperature is unknown (<= 0)
+        t_gas_table=np.where(np.isfinite(batch.t_gas_table), batch.t_gas_table, -1.0),
+        warm_started=np.zeros(B, dtype=np.int32))
 
-        lube = lube_batch if lube_batch is not None else build_lube_batch(cases)
-        if lube.par.shape[1] < reynolds.N_PAR_TABLE:
-            # once per run, with Taichi up: each face's Patir-Cheng factors tabulated in
-            # H = h/sigma (kernels/flow_tables.py), interpolated at every film node
-            lube.par = reynolds.with_flow_tables(lube.par)
-        F = lube.face_geom.shape[1]
-        n = lube.n_nodes
-        tab = contact.f52_table()
-        fwk = np.zeros((B * F, reynolds.N_WK, n))
-        fout = np.zeros((B * F, reynolds.N_OUT))
-        fres = np.zeros((B * F, equilibrium.N_RES))
-        face_trace = np.zeros((B, F, rp.N_TRACE, n_steps))
-        oil_trace = np.zeros((B, rp.N_OIL_TRACE, n_steps))
-        lube_totals = np.zeros((B, rp.N_LUBE_TOTALS))
-        interface, diffusion = evaporation_switches(cases)
-        from . import warm_start
 
-        warm_started = warm_start.apply(warm, lube, batch, p_state)
-    else:
-        warm_started = np.zeros(B, dtype=np.int32)
-    # limit cycles of k > 1 cycles (ringsim_ti.periodic): what is averaged over the period
-    averaged = [(mdot_bb, None), (mdot_back, None), (totals, [CT_MASS_IN, CT_MASS_OUT])]
-    h_log = None
-    minima = []
-    if coupled:
+def _lube_arrays(cases: list[Case], batch: GasBatch, lube_batch, warm, g, n_steps: int):
+    """The ring pack's state (warm-started where a state fits), work rows and traces."""
+    from . import warm_start
+    from .acceleration import OilAitken
+    from .kernels import contact, equilibrium, reynolds
+    from .kernels import ring_pack as rp
+    from .lubrication import build_lube_batch
+
+    B = batch.n_cases
+    lube = lube_batch if lube_batch is not None else build_lube_batch(cases)
+    if lube.par.shape[1] < reynolds.N_PAR_TABLE:
+        # once per run, with Taichi up: each face's Patir-Cheng factors tabulated in
+        # H = h/sigma (kernels/flow_tables.py), interpolated at every film node
+        lube.par = reynolds.with_flow_tables(lube.par)
+    F, n = lube.face_geom.shape[1], lube.n_nodes
+    interface, diffusion = evaporation_switches(cases)
+    g.warm_started = warm_start.apply(warm, lube, batch, g.p_state)
+    return SimpleNamespace(
+        kernel=rp, lube=lube, F=F, tab=contact.f52_table(),
+        fwk=np.zeros((B * F, reynolds.N_WK, n)), fout=np.zeros((B * F, reynolds.N_OUT)),
+        fres=np.zeros((B * F, equilibrium.N_RES)),
+        face_trace=np.zeros((B, F, rp.N_TRACE, n_steps)),
+        oil_trace=np.zeros((B, rp.N_OIL_TRACE, n_steps)),
+        lube_totals=np.zeros((B, rp.N_LUBE_TOTALS)), interface=interface,
+        diffusion=diffusion, h_lowest=np.zeros((B, F, n_steps)),
+        aitken=OilAitken(np.array([c.numerics.oil_acceleration == "aitken" for c in cases]),
+                         lube))
+
+
+def _run_one_cycle(g, lu, batch: GasBatch, active: np.ndarray, n_steps: int) -> np.ndarray:
+    """One 720-deg cycle of every active case; returns each case's relative change."""
+    if lu is None:
+        g.kernel.run_gas_cycle(active, n_steps, g.max_substeps, g.stability, batch.ring_gas,
+                               batch.volumes, batch.scalars, batch.p_cyl_table, g.p_state,
+                               g.work, g.p_trace, g.mdot_bb, g.mdot_back, g.seat, g.totals,
+                               g.status, g.n_lanes, g.lane_block)
+        return g.totals[:, g.kernel.CT_CHANGE]
+    L, rp = lu.lube, lu.kernel
+    rp.run_ring_pack_cycle(active, n_steps, g.max_substeps, g.stability, batch.ring_gas,
+                           batch.volumes, batch.scalars, batch.p_cyl_table, g.t_gas_table,
+                           g.p_state, g.work, g.p_trace, g.mdot_bb, g.mdot_back, g.seat,
+                           g.totals, g.status, L.face_geom, L.face_state, L.lube,
+                           L.liner_film, L.liner_eta, L.liner_temp, L.par, L.prof, lu.tab,
+                           L.film, lu.fwk, lu.fout, lu.fres, lu.face_trace, lu.oil_trace,
+                           lu.lube_totals, g.n_lanes, g.lane_block, lu.interface,
+                           lu.diffusion)
+    return np.maximum(g.totals[:, g.kernel.CT_CHANGE], lu.lube_totals[:, rp.LT_CHANGE])
+
+
+class _Convergence:
+    """Which cases are still running, converged (with their period) or given up, and
+    why: the periodicity window of the pressures (and films), the oil balance window."""
+
+    def __init__(self, cases: list[Case], g, lu):
+        B = len(cases)
+        self.g, self.lu = g, lu
+        self.tol = np.array([c.numerics.cycle_tolerance for c in cases])
+        self.min_cycles = np.array([c.numerics.min_cycles for c in cases])
+        self.max_cycles = np.array([c.numerics.max_cycles for c in cases])
+        # limit cycles of several cycles come from the ring pack's film jumps; the gas flow
+        # alone (a smooth ODE) is checked over one cycle, which keeps its batches lean
+        self.max_period = np.array([c.numerics.max_period if lu is not None else 1
+                                    for c in cases])
+        self.active = np.ones(B, dtype=np.int32)
+        self.cycles = np.zeros(B, dtype=np.int64)
+        self.converged = np.zeros(B, dtype=np.int64)
+        self.period = np.zeros(B, dtype=np.int64)
+        self.reason = np.array(["ok"] * B, dtype=object)
+        self.history = []
+        self.minima = []
+        self.window = CycleWindow(int(self.max_period.max()), g.p_trace, self._h_log(),
+                                  self._averaged())
+        if lu is not None:
+            self.oil = OilWindow(int(self.max_period.max()), B)
+            self.oil_tol = np.array([c.numerics.oil_tolerance for c in cases])
+
+    def _h_log(self):
+        if self.lu is None:
+            return None
+        lube, rp = self.lu.lube, self.lu.kernel
+        return lambda: lube.face_state[:, :, rp.FS_HMEAN_PREV]
+
+    def _averaged(self) -> list:
+        """What a limit cycle of k > 1 cycles reports as its mean (ringsim_ti.periodic)."""
+        g, lu, gk = self.g, self.lu, self.g.kernel
+        averaged = [(g.mdot_bb, None), (g.mdot_back, None),
+                    (g.totals, [gk.CT_MASS_IN, gk.CT_MASS_OUT])]
+        if lu is None:
+            return averaged
+        rp = lu.kernel
         # the held columns too: over a period of k cycles mean(end - start) is the
         # period's change / k, so the averaged balance closes like each cycle's
         oil_totals = [rp.LT_OIL_SUPPLIED, rp.LT_OIL_DRAINED, rp.LT_OIL_THROWN,
                       rp.LT_OIL_TOP_LAND, rp.LT_OIL_EVAPORATED, rp.LT_OIL_BLOWBACK,
                       rp.LT_OIL_HELD_START, rp.LT_OIL_HELD_END, rp.LT_OIL_THROUGH]
         # the lowest film of a limit cycle's k cycles, step by step (the mean hides it)
-        h_lowest = np.zeros((B, F, n_steps))
-        minima = [(len(averaged), rp.TR_HMIN, h_lowest)]
-        averaged += [(face_trace, None), (oil_trace, None), (lube_totals, oil_totals)]
+        self.minima = [(len(averaged), rp.TR_HMIN, lu.h_lowest)]
+        return averaged + [(lu.face_trace, None), (lu.oil_trace, None),
+                           (lu.lube_totals, oil_totals)]
 
-        def h_log():
-            return lube.face_state[:, :, rp.FS_HMEAN_PREV]
-        oil = OilWindow(int(max_period.max()), B)
-        oil_tol = np.array([c.numerics.oil_tolerance for c in cases])
-        from .acceleration import OilAitken
-
-        aitken = OilAitken(np.array([c.numerics.oil_acceleration == "aitken" for c in cases]),
-                           lube)
-    window = CycleWindow(int(max_period.max()), p_trace, h_log, averaged)
-    period = np.zeros(B, dtype=np.int64)
-    for cycle in range(1, int(max_cycles.max()) + 1):
-        run_now = active == 1
-        p_start[run_now] = p_state[run_now]
-        if coupled:
-            rp.run_ring_pack_cycle(active, n_steps, int(max_substeps), float(stability),
-                                   batch.ring_gas, batch.volumes, batch.scalars,
-                                   batch.p_cyl_table, t_gas_table, p_state, work, p_trace,
-                                   mdot_bb, mdot_back, seat, totals, status, lube.face_geom,
-                                   lube.face_state, lube.lube, lube.liner_film, lube.liner_eta,
-                                   lube.liner_temp, lube.par, lube.prof, tab, lube.film, fwk,
-                                   fout, fres, face_trace, oil_trace, lube_totals, n_lanes,
-                                   lane_block, interface, diffusion)
-            change = np.maximum(totals[:, CT_CHANGE], lube_totals[:, rp.LT_CHANGE])
-        else:
-            run_gas_cycle(active, n_steps, int(max_substeps), float(stability), batch.ring_gas,
-                          batch.volumes, batch.scalars, batch.p_cyl_table, p_state, work, p_trace,
-                          mdot_bb, mdot_back, seat, totals, status, n_lanes, lane_block)
-            change = totals[:, CT_CHANGE]
-        cycles[run_now] += 1
-        history.append(np.where(run_now, change, np.nan))
-        failed = run_now & (status != STATUS_OK)
-        window.push(run_now & ~failed, cycles, change, tol, every_k=coupled)
+    def after_cycle(self, run_now: np.ndarray, change: np.ndarray):
+        """Push the cycle into the windows; returns (done, failed, exhausted) masks."""
+        g, lu = self.g, self.lu
+        self.history.append(np.where(run_now, change, np.nan))
+        failed = run_now & (g.status != g.kernel.STATUS_OK)
+        self.window.push(run_now & ~failed, self.cycles, change, self.tol,
+                         every_k=lu is not None)
         accept = None
-        if coupled:
-            oil.push(run_now, cycles, lube_totals)
+        if lu is not None:
+            self.oil.push(run_now, self.cycles, lu.lube_totals)
 
             def accept(k):
-                return oil.settled(np.full(B, k), cycles, oil_tol)
-        k_found = window.period(tol, cycles, min_cycles, max_period, accept)
+                return self.oil.settled(np.full(len(run_now), k), self.cycles, self.oil_tol)
+        k_found = self.window.period(self.tol, self.cycles, self.min_cycles, self.max_period,
+                                     accept)
         done = run_now & ~failed & (k_found > 0)
-        exhausted = run_now & ~failed & ~done & (cycles >= max_cycles)
-        converged[done] = 1
-        period[done] = k_found[done]
-        window.average(done, period, cycles, minima)
-        for code, text in ((STATUS_NONFINITE, "diverged: non-finite or non-positive interring "
-                            "pressure at crank angle {:.1f} deg"),
-                           (STATUS_SUBSTEP_LIMIT, "RK4 sub-step limit numerics.max_substeps "
-                            "reached at crank angle {:.1f} deg (gas flow too stiff)")):
-            sel = failed & (status == code)
-            if sel.any():
-                reason[sel] = [text.format(totals[i, CT_FAIL_STEP] * crank_step)
-                               for i in np.flatnonzero(sel)]
-        if coupled:
-            for code, text in FACE_FAILURES.items():
-                sel = failed & (status == getattr(rp, code))
-                if sel.any():
-                    reason[sel] = [
-                        f"{text} for ring face "
-                        f"{lube.face_names[int(lube_totals[i, rp.LT_FAIL_FACE])]} at crank "
-                        f"angle {lube_totals[i, rp.LT_FAIL_STEP] * crank_step:.1f} deg"
-                        for i in np.flatnonzero(sel)]
-        if exhausted.any():
-            reason[exhausted] = [f"not periodic after {cycles[i]} cycles (change "
-                                 f"{change[i]:.2e} > cycle_tolerance {tol[i]:.1e}"
-                                 + (f", oil held changing by {oil.drift(i, cycles[i]):.1%} of "
-                                    f"the oil consumed > oil_tolerance {oil_tol[i]:.1e}"
-                                    if coupled else "")
-                                 + (f"; no limit cycle of up to {max_period[i]} cycles)"
-                                    if max_period[i] > 1 else ")")
-                                 for i in np.flatnonzero(exhausted)]
-        active[done | failed | exhausted] = 0
-        if coupled:
-            aitken.push(active == 1, lube_totals)
-        if progress is not None:
-            progress(cycle, int(active.sum()), int(converged.sum()),
-                     int(((status != STATUS_OK) | exhausted).sum()))
-        if not active.any():
-            break
+        exhausted = run_now & ~failed & ~done & (self.cycles >= self.max_cycles)
+        self.converged[done] = 1
+        self.period[done] = k_found[done]
+        self.window.average(done, self.period, self.cycles, self.minima)
+        return done, failed, exhausted
+
+    def name_exhausted(self, exhausted: np.ndarray, change: np.ndarray) -> None:
+        """The status of the cases that ran out of cycles: what did not settle."""
+        coupled = self.lu is not None
+        self.reason[exhausted] = [
+            f"not periodic after {self.cycles[i]} cycles (change {change[i]:.2e} > "
+            f"cycle_tolerance {self.tol[i]:.1e}"
+            + (f", oil held changing by {self.oil.drift(i, self.cycles[i]):.1%} of the oil "
+               f"consumed > oil_tolerance {self.oil_tol[i]:.1e}" if coupled else "")
+            + (f"; no limit cycle of up to {self.max_period[i]} cycles)"
+               if self.max_period[i] > 1 else ")")
+            for i in np.flatnonzero(exhausted)]
+
+
+def _name_failures(reason: np.ndarray, failed: np.ndarray, g, lu, crank_step: float) -> None:
+    """The status of the cases that failed this cycle: what failed, where, at which angle."""
+    gk = g.kernel
+    for code, text in ((gk.STATUS_NONFINITE, "diverged: non-finite or non-positive "
+                        "interring pressure at crank angle {:.1f} deg"),
+                       (gk.STATUS_SUBSTEP_LIMIT, "RK4 sub-step limit numerics.max_substeps "
+                        "reached at crank angle {:.1f} deg (gas flow too stiff)")):
+        sel = failed & (g.status == code)
+        reason[sel] = [text.format(g.totals[i, gk.CT_FAIL_STEP] * crank_step)
+                       for i in np.flatnonzero(sel)]
+    if lu is None:
+        return
+    rp, t = lu.kernel, lu.lube_totals
+    for code, text in FACE_FAILURES.items():
+        sel = failed & (g.status == getattr(rp, code))
+        reason[sel] = [f"{text} for ring face {lu.lube.face_names[int(t[i, rp.LT_FAIL_FACE])]} "
+                       f"at crank angle {t[i, rp.LT_FAIL_STEP] * crank_step:.1f} deg"
+                       for i in np.flatnonzero(sel)]
+
+
+def _results(cases: list[Case], batch: GasBatch, g, lu, conv, n_steps: int,
+             crank_step: float):
+    """(GasResult, LubeResult or None) of the last cycle (or limit cycle) of every case."""
+    gk = g.kernel
     speed = np.array([c.operating.speed for c in cases])
     cylinders = np.array([c.engine.cylinders for c in cases])
     crank = np.arange(n_steps) * crank_step
-    p_cyl = _table_at(batch.p_cyl_table, crank)
     gas = GasResult(
         crank_angle=crank, volume_names=batch.volume_names, gas_ring_names=batch.gas_ring_names,
-        p_cyl=p_cyl, p_interring=p_trace, mdot_blowby=mdot_bb, mdot_blowback=mdot_back,
-        ring_seat=seat, mass_blowby_cycle=totals[:, CT_MASS_OUT].copy(),
-        mass_from_chamber_cycle=totals[:, CT_MASS_IN].copy(), p_state_start=p_start,
-        p_state_end=p_state, blowby=blowby_l_per_min(totals[:, CT_MASS_OUT], speed, cylinders),
-        cycles=cycles, converged=converged, cycle_change=totals[:, CT_CHANGE].copy(),
-        substeps=totals[:, CT_SUBSTEPS].copy(), status=list(reason),
-        t_gas=_table_at(batch.t_gas_table, crank), change_history=np.array(history),
-        period=period, warm_started=warm_started)
-    lube_result = None
-    if coupled:
-        from .friction import lube_result_from_traces
+        p_cyl=_table_at(batch.p_cyl_table, crank), p_interring=g.p_trace,
+        mdot_blowby=g.mdot_bb, mdot_blowback=g.mdot_back, ring_seat=g.seat,
+        mass_blowby_cycle=g.totals[:, gk.CT_MASS_OUT].copy(),
+        mass_from_chamber_cycle=g.totals[:, gk.CT_MASS_IN].copy(), p_state_start=g.p_start,
+        p_state_end=g.p_state,
+        blowby=blowby_l_per_min(g.totals[:, gk.CT_MASS_OUT], speed, cylinders),
+        cycles=conv.cycles, converged=conv.converged,
+        cycle_change=g.totals[:, gk.CT_CHANGE].copy(),
+        substeps=g.totals[:, gk.CT_SUBSTEPS].copy(), status=list(conv.reason),
+        t_gas=_table_at(batch.t_gas_table, crank), change_history=np.array(conv.history),
+        period=conv.period, warm_started=g.warm_started)
+    if lu is None:
+        return gas, None
+    from .friction import lube_result_from_traces
 
-        one = period <= 1
-        h_lowest[one] = face_trace[one][:, :, rp.TR_HMIN]
-        lube_result = lube_result_from_traces(cases, lube, face_trace, oil_trace, lube_totals,
-                                              crank, h_lowest, period)
-    return gas, lube_result
+    one = conv.period <= 1
+    lu.h_lowest[one] = lu.face_trace[one][:, :, lu.kernel.TR_HMIN]
+    return gas, lube_result_from_traces(cases, lu.lube, lu.face_trace, lu.oil_trace,
+                                        lu.lube_totals, crank, lu.h_lowest, conv.period)
 
 
 class OilWindow:

@@ -70,6 +70,19 @@ def _check(name, value, *, positive=True, allow_zero=False, finite=True):
     return arr
 
 
+def set_pair_columns(par: np.ndarray, pair: dict) -> None:
+    """Rough-face columns of the film kernels' ``par`` rows from a surface pair (keys as
+    PAIRS: roughnesses [m], Peklenik gammas, summit sigma [m], density [1/m^2], summit
+    radius beta [m], composite modulus [Pa], asperity friction coefficient)."""
+    from .kernels import reynolds as rs
+
+    par[:, rs.P_ROUGH] = 1.0
+    for col, key in ((rs.P_SIG1, "sigma1"), (rs.P_SIG2, "sigma2"), (rs.P_GAM1, "gamma1"),
+                     (rs.P_GAM2, "gamma2"), (rs.P_SIGS, "sigma_s"), (rs.P_DENS, "density"),
+                     (rs.P_BETA, "beta"), (rs.P_EPRIME, "e_prime"), (rs.P_MUCT, "mu_ct")):
+        par[:, col] = pair[key]
+
+
 def _pair_params(pair):
     if isinstance(pair, str):
         if pair not in PAIRS:
@@ -156,12 +169,7 @@ def solve_film(ring_height, crown_height, speed, load, viscosity, offset=0.0, oi
         # flow factors off, no contact; roughness entries kept finite and unused
         par[:, [rs.P_SIG1, rs.P_SIG2, rs.P_GAM1, rs.P_GAM2, rs.P_SIGS, rs.P_BETA]] = 1.0
     else:
-        q = _pair_params(DEFAULT_PAIR if pair is None else pair)
-        par[:, rs.P_ROUGH] = 1.0
-        for col, key in ((rs.P_SIG1, "sigma1"), (rs.P_SIG2, "sigma2"), (rs.P_GAM1, "gamma1"),
-                         (rs.P_GAM2, "gamma2"), (rs.P_SIGS, "sigma_s"), (rs.P_DENS, "density"),
-                         (rs.P_BETA, "beta"), (rs.P_EPRIME, "e_prime"), (rs.P_MUCT, "mu_ct")):
-            par[:, col] = q[key]
+        set_pair_columns(par, _pair_params(DEFAULT_PAIR if pair is None else pair))
     if h_guess is None:
         R = (0.5 * b + np.abs(o)) ** 2 / (2.0 * C)
         hg = 2.45 * eta * np.abs(U) * R / W

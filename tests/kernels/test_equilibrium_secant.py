@@ -33,12 +33,7 @@ def _par():
     par = np.zeros((B, rs.N_PAR))
     par[:, rs.P_B], par[:, rs.P_CROWN], par[:, rs.P_ETA] = 1.2e-3, 1.8e-6, 0.01
     par[:, rs.P_NODES] = N
-    par[:, rs.P_ROUGH] = 1.0
-    pair = film.PAIRS["CR"]
-    for col, key in ((rs.P_SIG1, "sigma1"), (rs.P_SIG2, "sigma2"), (rs.P_GAM1, "gamma1"),
-                     (rs.P_GAM2, "gamma2"), (rs.P_SIGS, "sigma_s"), (rs.P_DENS, "density"),
-                     (rs.P_BETA, "beta"), (rs.P_EPRIME, "e_prime"), (rs.P_MUCT, "mu_ct")):
-        par[:, col] = pair[key]
+    film.set_pair_columns(par, film.PAIRS["CR"])
     for r, (u, _, q, rdt) in enumerate(ROWS):
         par[r, rs.P_U] = u
         par[r, rs.P_SUPPLY] = abs(u) * 1e3 if math.isinf(q) else q

@@ -78,12 +78,8 @@ def test_equilibrium_kernel_balance_conservation_and_bookkeeping():
     par[:, rs.P_U] = [10.0, 2.0, -4.0]
     par[:, rs.P_SUPPLY] = np.abs(par[:, rs.P_U])       # flooded
     par[:, rs.P_NODES] = n
-    par[:, rs.P_ROUGH] = 1.0
     pair = film.PAIRS["CR"]
-    for col, key in ((rs.P_SIG1, "sigma1"), (rs.P_SIG2, "sigma2"), (rs.P_GAM1, "gamma1"),
-                     (rs.P_GAM2, "gamma2"), (rs.P_SIGS, "sigma_s"), (rs.P_DENS, "density"),
-                     (rs.P_BETA, "beta"), (rs.P_EPRIME, "e_prime"), (rs.P_MUCT, "mu_ct")):
-        par[:, col] = pair[key]
+    film.set_pair_columns(par, pair)
     w_load = np.array([3000.0, 6000.0, 2000.0])
     prof, film_state, wk, out, res = _eq_arrays(B, n)
     tol_f = 1e-9

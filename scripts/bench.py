@@ -30,7 +30,11 @@ What is measured, and how (the choices this script makes):
   across the tolerance study's samples, so one fixed sample would bias B = 1). Its peak RSS (getrusage ru_maxrss) is read after
   the timed runs; the memory per case b is the slope of MB = a + b B between
   the physics' two largest batches (a B = 1 worker that compiled the kernels
-  peaks at the compiler's memory).
+  peaks at the compiler's memory). Pages of np.zeros count only once written,
+  and the coupled limit-cycle window fills one slot per cycle over
+  numerics.max_period cycles, so the fixed-cycle batches show part of it;
+  ``--steady-memory`` (default on) also measures B = 16 and 64 over 8 cycles,
+  a converging case's real holding.
 * Drift check: B = 1 runs once more after the physics' largest batch; the
   B = 1 reference of every ratio (batch_gain, "vs B=1") pools both B = 1 runs,
   and the table shows the rerun as "1*" so the drift of a shared machine is
@@ -440,7 +444,8 @@ def fit_memory(rows: list[dict]) -> dict:
     B = np.array([r["B"] for r in rows], dtype=float)
     mb = np.array([r["peak_rss_MB"] for r in rows])
     if len(set(B)) < 2:
-        return {"MB_per_case": float("nan"), "MB_intercept": float(mb[0])}
+        return {"MB_per_case": float("nan"), "MB_intercept": float(mb[0]),
+                "between_B": [int(B[0]), int(B[0])]}
     # the slope between the two largest batches: a B = 1 worker that compiled the kernels
     # (a cold cache: ~1.7 GB for the coupled kernel) has a peak RSS of the compiler's
     i, j = np.argsort(B)[-2:]
@@ -505,7 +510,7 @@ def print_tables(report: dict) -> None:
               f" largest case {r['rk4_substeps_per_case_cycle_max_case']:.0f} "
               f"({r['distinct_samples']} samples timed)")
     for phys, m in report["memory"].items():
-        print(f"memory {phys:8}: peak RSS = {m['MB_intercept']:.1f} MB + "
+        print(f"memory {phys:16}: peak RSS = {m['MB_intercept']:.1f} MB + "
               f"{m['MB_per_case']:.4f} MB/case x B (slope between B = {m['between_B'][0]} and "
               f"{m['between_B'][1]})")
     ref = report.get("numpy_reference")
@@ -571,6 +576,9 @@ def main() -> int:
     ap.add_argument("--warm-samples", type=int, default=8,
                     help="coupled study samples run warm-started to convergence for the "
                          "projection's cycle count (0: use the nominal's cold cycles)")
+    ap.add_argument("--steady-memory", action=argparse.BooleanOptionalAction, default=True,
+                    help="also measure a coupled case's memory over 8 cycles (its limit-cycle "
+                         "window full; ~1 min)")
     ap.add_argument("--quick", action="store_true",
                     help="gas 1 16 256, coupled 1 4 16, study 4 samples (~2-3 min)")
     ap.add_argument("--json", type=Path, help="write every number here")
@@ -612,6 +620,13 @@ def main() -> int:
             report["b1_again"][phys] = again
         summarize(report["runs"][phys], again)
     report["memory"] = {p: fit_memory(rows) for p, rows in report["runs"].items() if rows}
+    if args.steady_memory:
+        # the limit-cycle window (ringsim_ti.periodic) fills one slot per cycle over
+        # numerics.max_period cycles; np.zeros pages count only once written, so the
+        # 2-cycle batches above show part of it: a converging case holds all of it
+        log("coupled memory once the limit-cycle window is full (B = 16, 64 x 8 cycles) ...")
+        steady = [run_worker("coupled", B, 8, args.pool, 1) for B in (16, 64)]
+        report["memory"]["coupled_8_cycles"] = fit_memory(steady)
     log("convergence cycles of the nominal cases ...")
     report["convergence"] = {p: convergence_cycles(p) for p in ("gas", "coupled")}
     if args.warm_samples:

@@ -921,6 +921,13 @@ def _fill_flow_tables(par: ti.types.ndarray(dtype=ti.f64, ndim=2)):
             par[r, c + ft.F_FP] = sh[1]
 
 
+def max_passes(nodes):
+    """Active-set pass limit of one film solve [-] for ``nodes`` film nodes: the free
+    boundaries move by any number of nodes per pass when they retreat, by about one when
+    a meniscus advances, so 2 nodes + 20 bounds any warm start."""
+    return 2 * nodes + 20
+
+
 def with_flow_tables(par: np.ndarray) -> np.ndarray:
     """par (R, >= N_PAR) -> a new (R, N_PAR_TABLE) array with the same row parameters and
     every rough row's flow-factor table (P_FTAB = 1). Build it once the roughness columns

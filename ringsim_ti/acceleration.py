@@ -43,6 +43,7 @@ class OilAitken:
         self._liner = lube.liner_film.copy()      # state after the previous cycle
         self._pools = self._pool_view().copy()
         self._since = np.zeros(B, dtype=np.int64)  # cycles since the last extrapolation
+        self._lam = np.full(B, np.nan)            # ratio of the last two changes of oil held
         self.jumps = np.zeros(B, dtype=np.int64)
 
     def _pool_view(self):
@@ -61,7 +62,7 @@ class OilAitken:
         d0 = self._held[1] - self._held[0]
         with np.errstate(divide="ignore", invalid="ignore"):
             lam = d1 / d0
-        lam_prev = getattr(self, "_lam", np.full_like(lam, np.nan))
+        lam_prev = self._lam
         steady = (np.abs(lam - lam_prev) < STEADY) & (lam > MIN_RATIO) & (lam < MAX_RATIO)
         move = sel & self.enabled & steady & (self._since >= REST) & np.isfinite(lam)
         self._lam = np.where(sel, lam, lam_prev)

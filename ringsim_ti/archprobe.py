@@ -141,7 +141,7 @@ def resolve_arch(arch: str) -> str:
             return arch
         reason = result.problem
     else:
-        raise InputError("--arch", "arch", arch, "unknown arch", "cpu, gpu, cuda, vulkan, metal")
+        raise InputError("--arch", "arch", arch, "unknown arch", ", ".join(ARCH_CHOICES))
     allowed = ["cpu"] + _found()
     if len(allowed) > 1:
         allowed.append("gpu")

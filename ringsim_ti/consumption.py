@@ -106,7 +106,6 @@ def oil_balance(cases: list[Case], lube: LubeResult) -> dict:
 def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> ConsumptionResult:
     """Oil mass flows, LOC and the oil balance of every case from its converged cycle."""
     ot = lube.oil_trace
-    speed = case_column(cases, lambda c: c.operating.speed)
     cylinders = case_column(cases, lambda c: c.engine.cylinders)
     has_t_gas = np.all(np.isfinite(gas.t_gas), axis=1) if gas.t_gas is not None \
         else np.zeros(len(cases), dtype=bool)
@@ -118,10 +117,10 @@ def oil_consumption(cases: list[Case], gas: GasResult, lube: LubeResult) -> Cons
     def loc(m):
         return m.mean(axis=1) * cylinders * KG_PER_S_TO_G_PER_H
 
-    total = loc(m_evap) + loc(m_blow) + loc(m_throw) + loc(m_top)
+    loc_evap, loc_blow, loc_throw, loc_top = loc(m_evap), loc(m_blow), loc(m_throw), loc(m_top)
+    total = loc_evap + loc_blow + loc_throw + loc_top
     fuel = case_column(cases, lambda c: c.operating.fuel_flow) * KG_PER_S_TO_G_PER_H
     ratio = np.divide(total, fuel, out=np.full(len(cases), np.nan), where=fuel > 0)
-    del speed
-    return ConsumptionResult(m_evap, m_blow, m_throw, m_top, loc(m_evap), loc(m_blow),
-                             loc(m_throw), loc(m_top), total, ratio,
+    return ConsumptionResult(m_evap, m_blow, m_throw, m_top, loc_evap, loc_blow,
+                             loc_throw, loc_top, total, ratio,
                              ot[:, rp.OT_LAND_FILM].mean(axis=1), oil_balance(cases, lube))

@@ -177,7 +177,7 @@ def solve_film(ring_height, crown_height, speed, load, viscosity, offset=0.0, oi
         hg = _check("h_guess", h_guess) * np.ones(shape)
     hg = np.clip(hg.ravel(), h_lo, h_hi).astype(np.float64)
     if max_passes is None:
-        max_passes = 2 * nodes + 20
+        max_passes = rs.max_passes(nodes)
     if isinstance(max_passes, bool) or not isinstance(max_passes, (int, np.integer)) \
             or max_passes < 1:
         raise ValueError(f"max_passes = {max_passes!r} is out of range (allowed: integer >= 1)")

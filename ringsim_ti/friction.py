@@ -85,9 +85,9 @@ def piston_motion(cases: list[Case], crank_deg: np.ndarray) -> np.ndarray:
 
 
 def lube_result_from_traces(cases, lube, face_trace, oil_trace, lube_totals, crank,
-                            h_lowest=None, period=None) -> LubeResult:
+                            h_lowest, period) -> LubeResult:
     """Per-ring results from the face traces; h_lowest (B, F, n): each face's lowest film
-    over a limit cycle's cycles (default: the trace's own); period (B,) its cycles."""
+    over a limit cycle's cycles; period (B,) its cycles (0: not periodic)."""
     names = cases[0].ring_names
     R = len(names)
     B, F, _, n = face_trace.shape
@@ -100,13 +100,12 @@ def lube_result_from_traces(cases, lube, face_trace, oil_trace, lube_totals, cra
     def ring_sum(col):
         return np.einsum("rf,bfn->brn", S, face_trace[:, :, col, :] * circ)
 
-    lowest = face_trace[:, :, rp.TR_HMIN] if h_lowest is None else h_lowest
     moft = np.full((B, R, n), np.inf)
     moft_min = np.full((B, R), np.inf)
     for f in range(F):     # a ring's film is the smaller of its faces' (rails)
         r = ring_of[f]
         moft[:, r] = np.minimum(moft[:, r], face_trace[:, f, rp.TR_HMIN])
-        moft_min[:, r] = np.minimum(moft_min[:, r], lowest[:, f].min(axis=1))
+        moft_min[:, r] = np.minimum(moft_min[:, r], h_lowest[:, f].min(axis=1))
     first = np.array([int(np.flatnonzero(ring_of == r)[0]) for r in range(R)])
     last = np.array([int(np.flatnonzero(ring_of == r)[-1]) for r in range(R)])
     motion = piston_motion(cases, crank)
@@ -146,7 +145,7 @@ def lube_result_from_traces(cases, lube, face_trace, oil_trace, lube_totals, cra
         oil_totals=lube_totals.copy(),
         pools=lube.face_state[:, :, [rp.FS_POOL_TOP, rp.FS_POOL_BOTTOM]].copy(),
         unbalanced_fraction=(force_residual(face_trace) > FORCE_SANITY).mean(axis=(1, 2)),
-        period=np.ones(B, dtype=np.int64) if period is None else np.maximum(period, 1))
+        period=np.maximum(period, 1))
 
 
 def force_residual(face_trace: np.ndarray) -> np.ndarray:

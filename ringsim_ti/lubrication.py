@@ -73,10 +73,10 @@ class LubeBatch:
 
 
 def liner_temperature(cases: list[Case], z: np.ndarray) -> np.ndarray:
-    """Liner surface temperature [K] of every case at the liner positions z [m] (B, NZ):
-    linear in the case's temperature profile, constant beyond its ends."""
-    return np.array([np.interp(z, c.liner.temperature_position, c.liner.temperature)
-                     for c in cases])
+    """Liner surface temperature [K] of every case at its own liner positions z [m]
+    (B, NZ): linear in the case's temperature profile, constant beyond its ends."""
+    return np.array([np.interp(zc, c.liner.temperature_position, c.liner.temperature)
+                     for zc, c in zip(z, cases)])
 
 
 def vogel_viscosity(t_kelvin, a, b, c):
@@ -194,19 +194,20 @@ def _liner_grids(cases, face_geom, par):
     # boundary: oil is picked up and laid over exact lengths, so a cell that edge cut
     # in two would keep, cycle after cycle, the share above it that no ring reaches
     z_top = -0.5 * b[:, 0] - 1.5 * dz
-    lowest = np.argmax(face_geom[:, :, rp.FG_Z] + 0.5 * b, axis=1)
-    z_low = np.max(face_geom[:, :, rp.FG_Z] + 0.5 * b, axis=1)
+    edge = face_geom[:, :, rp.FG_Z] + 0.5 * b     # lower edge of every face at TDC
+    lowest = np.argmax(edge, axis=1)
+    z_low = edge[np.arange(len(cases)), lowest]
     z_bottom = z_low + stroke + b[np.arange(len(cases)), lowest] + 2 * dz
     nz = np.ceil((z_bottom - z_top) / dz).astype(np.int64) + 1
-    return z_top, dz, nz
+    return z_top, dz, nz, z_low
 
 
-def _lube_settings(cases, grid, n_nodes) -> np.ndarray:
+def _lube_settings(cases, grid) -> np.ndarray:
     """lube[c, LS_*] of every case."""
     def col(f):
         return case_column(cases, f)
 
-    z0, dz, nz = grid
+    z0, dz, nz, _ = grid
     lube = np.zeros((len(cases), rp.N_LUBE))
     lube[:, rp.LS_Z0] = z0
     lube[:, rp.LS_DZ] = dz
@@ -221,9 +222,7 @@ def _lube_settings(cases, grid, n_nodes) -> np.ndarray:
     # full/partial sets change in steps of a node); 1e-3 keeps the derivative within
     # ~1 % and steps over single-node kinks
     lube[:, rp.LS_DU_FD] = 1e-3
-    # the active set moves the free boundaries by any number of nodes per pass when they
-    # retreat, by about one when a meniscus advances: 2 n + 20 bounds any warm start
-    lube[:, rp.LS_MAX_PASSES] = 2 * col(lambda c: c.numerics.profile_nodes) + 20
+    lube[:, rp.LS_MAX_PASSES] = rs.max_passes(col(lambda c: c.numerics.profile_nodes))
     lube[:, rp.LS_RHO_OIL] = col(lambda c: c.oil.density)
     lube[:, rp.LS_THROW_LAYERS] = col(lambda c: c.consumption.throw_off_layers)
     lube[:, rp.LS_SWIRL] = col(lambda c: c.consumption.swirl_ratio)
@@ -261,13 +260,12 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     face_geom, par = _face_arrays(cases, faces, z_ring)
     n_nodes = int(col(lambda c: c.numerics.profile_nodes).max())
     grid = _liner_grids(cases, face_geom, par)
-    z0, dz, nz = grid
+    z0, dz, nz, z_low = grid
     NZ = int(nz.max())
     j = np.arange(NZ)
     own = j[None, :] < nz[:, None]
     z = np.where(own, z0[:, None] + dz[:, None] * j[None, :], np.nan)
-    t_liner = np.array([np.interp(np.nan_to_num(zc, nan=0.0), c.liner.temperature_position,
-                                  c.liner.temperature) for zc, c in zip(z, cases)])
+    t_liner = liner_temperature(cases, np.nan_to_num(z, nan=0.0))
     eta = vogel_viscosity(t_liner, col(lambda c: c.oil.vogel_a)[:, None],
                           col(lambda c: c.oil.vogel_b)[:, None],
                           col(lambda c: c.oil.vogel_c)[:, None])
@@ -276,8 +274,7 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     # TDC reset restores), a clean liner above it, where only the rings bring oil.
     # A liner flooded everywhere at the start put several EA111 points on long
     # transients or on a second, period-2 state (README, cases/ea111)
-    z_refill = np.max(face_geom[:, :, rp.FG_Z] + 0.5 * par[:, :, rs.P_B], axis=1)
-    liner_film = np.where(own & (z > z_refill[:, None]), supply[:, None], 0.0)
+    liner_film = np.where(own & (z > z_low[:, None]), supply[:, None], 0.0)
     face_state = np.zeros((B, F, rp.N_FACE_STATE))
     face_state[:, :, rp.FS_H] = 2.0e-6            # start of the first cycle's Newton
     face_state[:, :, rp.FS_H_PREV] = 2.0e-6
@@ -288,6 +285,6 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     face_names = []
     for k, rail in faces:
         face_names.append(names[k] + {-1: "_top_rail", 0: "", 1: "_bottom_rail"}[rail])
-    return LubeBatch(face_geom, face_state, _lube_settings(cases, grid, n_nodes), liner_film,
+    return LubeBatch(face_geom, face_state, _lube_settings(cases, grid), liner_film,
                      liner_film.copy(), eta, t_liner, z, nz, par.reshape(B * F, rs.N_PAR),
                      np.zeros((B * F, 2)), film, [k for k, _ in faces], face_names, n_nodes)

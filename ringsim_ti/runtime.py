@@ -34,7 +34,7 @@ os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
 
 _state: dict = {"arch": None, "taichi_arch": None}
 
-ARCHS = ("cpu", "gpu", "cuda", "vulkan", "metal")
+from .archprobe import ARCH_CHOICES as ARCHS  # noqa: E402 (after the environment above)
 
 
 def cache_dir() -> Path:

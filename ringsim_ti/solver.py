@@ -100,7 +100,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     batch = batch or build_gas_batch(cases)
     crank_step = _shared(cases, lambda c: c.numerics.crank_step, "numerics.crank_step")
     n_steps = int(round(720.0 / crank_step))
-    g = _gas_arrays(cases, batch, n_steps, coupled)
+    g = _gas_arrays(cases, batch, n_steps)
     lu = _lube_arrays(cases, batch, lube_batch, warm, g, n_steps) if coupled else None
     conv = _Convergence(cases, g, lu)
     for cycle in range(1, int(conv.max_cycles.max()) + 1):
@@ -122,7 +122,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     return _results(cases, batch, g, lu, conv, n_steps, crank_step)
 
 
-def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int, coupled: bool):
+def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int):
     """The gas flow's state, traces and totals of a batch (start: crankcase pressure)."""
     from .kernels import gasflow
 
@@ -131,7 +131,7 @@ def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int, coupled: bool)
                         n_vol, axis=1)
     n_lanes, lane_block = lanes(B)
     return SimpleNamespace(
-        kernel=gasflow, coupled=coupled, p_state=p_state, p_start=p_state.copy(),
+        kernel=gasflow, p_state=p_state, p_start=p_state.copy(),
         work=np.zeros((B, n_vol, 4)), p_trace=np.zeros((B, n_vol, n_steps)),
         mdot_bb=np.zeros((B, n_steps)), mdot_back=np.zeros((B, n_steps)),
         seat=np.zeros((B, n_gas, n_steps)), totals=np.zeros((B, gasflow.N_TOTALS)),
@@ -163,7 +163,7 @@ def _lube_arrays(cases: list[Case], batch: GasBatch, lube_batch, warm, g, n_step
     interface, diffusion = evaporation_switches(cases)
     g.warm_started = warm_start.apply(warm, lube, batch, g.p_state)
     return SimpleNamespace(
-        kernel=rp, lube=lube, F=F, tab=contact.f52_table(),
+        kernel=rp, lube=lube, tab=contact.f52_table(),
         fwk=np.zeros((B * F, reynolds.N_WK, n)), fout=np.zeros((B * F, reynolds.N_OUT)),
         fres=np.zeros((B * F, equilibrium.N_RES)),
         face_trace=np.zeros((B, F, rp.N_TRACE, n_steps)),
@@ -255,9 +255,7 @@ class _Convergence:
         accept = None
         if lu is not None:
             self.oil.push(run_now, self.cycles, lu.lube_totals)
-
-            def accept(k):
-                return self.oil.settled(np.full(len(run_now), k), self.cycles, self.oil_tol)
+            accept = lambda k: self.oil.settled(k, self.cycles, self.oil_tol)  # noqa: E731
         k_found = self.window.period(self.tol, self.cycles, self.min_cycles, self.max_period,
                                      accept)
         done = run_now & ~failed & (k_found > 0)
@@ -270,10 +268,11 @@ class _Convergence:
     def name_exhausted(self, exhausted: np.ndarray, change: np.ndarray) -> None:
         """The status of the cases that ran out of cycles: what did not settle."""
         coupled = self.lu is not None
+        drift = self.oil.drift(self.cycles) if coupled and exhausted.any() else None
         self.reason[exhausted] = [
             f"not periodic after {self.cycles[i]} cycles (change {change[i]:.2e} > "
             f"cycle_tolerance {self.tol[i]:.1e}"
-            + (f", oil held changing by {self.oil.drift(i, self.cycles[i]):.1%} of the oil "
+            + (f", oil held changing by {drift[i]:.1%} of the oil "
                f"consumed > oil_tolerance {self.oil_tol[i]:.1e}" if coupled else "")
             + (f"; no limit cycle of up to {self.max_period[i]} cycles)"
                if self.max_period[i] > 1 else ")")
@@ -376,17 +375,15 @@ class OilWindow:
         change, used = self._over(kk, cycles)
         return (k > 0) & (np.abs(change) <= oil_tol * used)
 
-    def drift(self, i, cycles_i):
-        """|change of the oil held| / oil consumed of case i over its last cycle."""
-        cyc = np.zeros(self._held.shape[1], dtype=np.int64)
-        cyc[i] = cycles_i
-        change, used = self._over(np.ones_like(cyc), cyc)
-        return abs(change[i]) / used[i] if used[i] > 0 else float("inf")
+    def drift(self, cycles):
+        """|change of the oil held| / oil consumed of every case over its last cycle."""
+        change, used = self._over(np.ones_like(cycles), cycles)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(used > 0, np.abs(change) / used, np.inf)
 
 
 def evaporation_switches(cases: list[Case]) -> tuple[int, int]:
     """The evaporation model's compile-time switches (interface, diffusion) of the batch."""
-    from .batch import shared_value
     from .kernels import consumption as cs
 
     interface = {"oil_surface": cs.INTERFACE_SURFACE, "thesis_mean": cs.INTERFACE_THESIS}

@@ -340,11 +340,12 @@ def numpy_reference(n: int) -> dict:
     rows_b = [np.repeat(r[None, :], Bv, axis=0) for r in rows]
     out[f"numpy_thomas_vectorised_{Bv}cases"] = _rate(lambda: thomas(*rows_b), n * Bv)
     for R in (1, 1024):
-        film, res, solve = taichi_incline(pb, R)
+        film_r, res, solve = taichi_incline(pb, R)
         passes = int(res[:, rs.O_PASSES].max())
         assert passes == 1, passes                      # full film: one active-set pass
         out[f"taichi_solve_reynolds_{R}rows"] = _rate(solve, n * R * passes)
-    film, res, _ = taichi_incline(pb, 1)
+        if R == 1:
+            film = film_r
     scale = np.abs(p_banded).max()
     out["max_rel_diff_thomas_vs_banded"] = float(np.abs(p_thomas - p_banded).max() / scale)
     out["max_rel_diff_taichi_vs_numpy"] = float(np.abs(film[0, rs.FILM_P] - p_banded).max()

@@ -43,22 +43,23 @@ def main() -> None:
     cases = [resolve_cases(study.base, study.sets_for(i), only={point})[0]
              for i in range(args.n)]
     runs = {}
+    tight_cases = [tight(c) for c in cases]
     for label, cs, warm in (("cold", cases, None), ("warm", cases, states * args.n),
-                            ("cold_tight", [tight(c) for c in cases], None),
-                            ("warm_tight", [tight(c) for c in cases], states * args.n)):
+                            ("cold_tight", tight_cases, None),
+                            ("warm_tight", tight_cases, states * args.n)):
         t0 = time.perf_counter()
         r = runs[label] = run_model(cs, warm=warm)
         print(f"{label:10s} {time.perf_counter() - t0:6.1f} s  cycles {r.cycles.tolist()} "
               f"(mean {r.cycles.mean():.2f})  warm_started {r.gas.warm_started.tolist()}  "
               f"status {sorted(set(r.status))}")
-    ref = runs["cold_tight"].scalars()
+    sc = {k: r.scalars() for k, r in runs.items()}
+    ref = sc["cold_tight"]
     print("largest relative difference to cold_tight (and warm vs cold):")
     for name in (n for n in ref if n.startswith(OUTPUTS)):
         r = np.maximum(np.abs(ref[name][0]), 1e-300)
-        d = {k: np.max(np.abs(runs[k].scalars()[name][0] - ref[name][0]) / r)
+        d = {k: np.max(np.abs(sc[k][name][0] - ref[name][0]) / r)
              for k in ("cold", "warm", "warm_tight")}
-        d["warm_vs_cold"] = np.max(np.abs(runs["warm"].scalars()[name][0]
-                                          - runs["cold"].scalars()[name][0]) / r)
+        d["warm_vs_cold"] = np.max(np.abs(sc["warm"][name][0] - sc["cold"][name][0]) / r)
         print(f"  {name:16s} " + "  ".join(f"{k} {v:.2e}" for k, v in d.items()))
 
 

@@ -286,7 +286,7 @@ def check_study(study) -> None:
             continue
         reference = None
         for v in np.unique(study.values[:, j]):
-            text = f"{prm.path}={int(v) if getattr(prm, 'integer', False) else float(v)!r}"
+            text = prm.set_text(v)
             try:
                 cases = resolve_cases(study.base, [text], only=points)
             except InputError:

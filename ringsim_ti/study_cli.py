@@ -119,12 +119,6 @@ def _refuse_inputs_as_output(out: Path, study) -> None:
 
 def main(argv=None) -> int:
     """``python -m ringsim_ti.study STUDY.toml ...`` (same as ``ringsim study``)."""
-    ap = argparse.ArgumentParser(prog="ringsim")
-    sub = ap.add_subparsers(dest="command", required=True)
-    add_study_parser(sub)
-    args = ap.parse_args(["study", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.func(args)
-    except InputError as exc:
-        print(f"ringsim: error: {exc.message()}", file=sys.stderr)
-        return 2
+    from .cli import main as cli_main
+
+    return cli_main(["study", *(sys.argv[1:] if argv is None else argv)])

@@ -9,7 +9,6 @@ anything is sampled, with the largest sample count that fits.
 """
 from __future__ import annotations
 
-import os
 import re
 
 from .case import Case
@@ -50,10 +49,9 @@ def format_bytes(n: float) -> str:
 
 def default_max_memory() -> int:
     """A safe fraction (25 %) of the physical memory [bytes]."""
-    try:
-        return int(DEFAULT_MEMORY_FRACTION * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):  # pragma: no cover
-        return 2 * 10 ** 9
+    from .batch import physical_memory_bytes
+
+    return int(DEFAULT_MEMORY_FRACTION * physical_memory_bytes())
 
 
 def case_bytes(case: Case) -> int:

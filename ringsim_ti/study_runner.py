@@ -29,7 +29,7 @@ from .study_identity import check_same_inputs, study_inputs
 from .study_lock import StoreLock
 from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 from .study_store import StudyStore
-from .study_summary import sensitivity_tables
+from .study_summary import output_names, sensitivity_tables
 from .study_warm import nominal_warm_start
 
 
@@ -68,11 +68,13 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
     with StoreLock(out):
         if not resume:
             _refuse_existing(out, force)
-        warm = nominal_warm_start(study, base_cases, arch)
-        if resume:
-            store, chunk_samples, traces, damaged = _reopen(out, study, inputs, traces, warn,
-                                                            warm)
+        def nominal():
+            return nominal_warm_start(study, base_cases, arch)
+        if resume:   # the nominal run only once the store's cheap identity checks passed
+            store, chunk_samples, traces, damaged, warm = _reopen(out, study, inputs, traces,
+                                                                  warn, nominal)
         else:
+            warm = nominal()
             store = _create(out, study, {**inputs, **warm.attrs()}, base_cases, max_memory,
                             chunk_samples, traces)
             damaged = []
@@ -156,12 +158,15 @@ def _case_status(n: int, converged=None, cycles=None, status=None,
 
 
 # ------------------------------------------------------------------ resume
-def _reopen(out: Path, study: Study, inputs: dict, traces: bool, warn, warm):
-    """Open a store to continue: same inputs, finished chunks verified (damaged ones are
-    marked to be recomputed). Nothing is written unless every check passes."""
+def _reopen(out: Path, study: Study, inputs: dict, traces: bool, warn, nominal):
+    """Open a store to continue: same inputs (the study's warm start ``nominal()`` run
+    only after the inputs match), finished chunks verified (damaged ones are marked to be
+    recomputed). Nothing is written unless every check passes. Returns (store, chunk
+    samples, traces, damaged chunks, warm start)."""
     store = StudyStore.open(out)
     try:
         check_same_inputs(store.f.attrs, inputs, out)
+        warm = nominal()
         warm.check_stored(store.f.attrs, out)
         stored_traces = bool(int(store.f.attrs["traces"]))
         if traces and not stored_traces:
@@ -178,7 +183,7 @@ def _reopen(out: Path, study: Study, inputs: dict, traces: bool, warn, warm):
     except BaseException:
         store.close()
         raise
-    return store, int(store.f.attrs["chunk_samples"]), stored_traces, damaged
+    return store, int(store.f.attrs["chunk_samples"]), stored_traces, damaged, warm
 
 
 def _check_samples(store: StudyStore, study: Study, damaged: list[int]) -> None:
@@ -299,8 +304,8 @@ def _finish(store: StudyStore, study: Study) -> None:
     outputs = {}
     for name in sorted(store.names_with_attr("study_output")):
         y = np.where(converged, store.read(name).astype(np.float64), np.nan)
-        for j, point in enumerate(study.operating_points):
-            outputs[name if P == 1 else f"{name}@{point}"] = y[j::P]
+        keys = output_names([name], study.operating_points)
+        outputs.update({key: y[j::P] for j, key in enumerate(keys)})
     if not outputs:
         store.finish({}, {}, {})
         return

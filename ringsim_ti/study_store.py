@@ -50,6 +50,7 @@ import h5py
 import numpy as np
 
 from .errors import InputError
+from .outpath import HDF5_SIGNATURE
 from .store import Variable
 
 STR = h5py.string_dtype("utf-8")
@@ -59,7 +60,6 @@ CHUNK_BYTES = 1 << 20          # ~1 MiB per HDF5 chunk at most (hdf5-notes)
 MAX_CHUNK_ROWS = 65536
 LIBVER = ("earliest", "v110")  # readable by older HDF5 (not the HDF5 2.0 format)
 STUDY_FORMAT = "ringsim-ti study store 2"
-HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 KILL_ENV = "RINGSIM_TI_KILL_AT"
 RESTART = "--force starts the study again in this file, or give another -o"
 

@@ -58,10 +58,12 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
     ``force`` replaces an existing file; ``log`` (a line -> None) gets a line per chunk;
     ``warn`` gets the damaged-chunk reports of a resume (default: stderr)."""
     from .archprobe import resolve_arch
+    from .batch import check_study
     from .model import run_model
 
     t0 = time.perf_counter()
     resolve_arch(arch)            # an arch this machine lacks: InputError before the store
+    check_study(study)            # what `ringsim check` refuses, refused before the store too
     out = Path(out)
     base_cases = resolve_cases(study.base)
     inputs = study_inputs(study, base_cases)     # reads every trace file: errors before output

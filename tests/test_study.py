@@ -520,3 +520,22 @@ def test_huge_design_is_refused_with_its_limit(base, tmp_path, capsys):
     """, "grid.toml")
     with pytest.raises(InputError, match=r"design \(grid size\) = 10000000000: "):
         load_study(grid)
+
+
+def test_study_refuses_a_varied_shared_setting_before_its_store(base, tmp_path):
+    """A parameter the cases of one chunk must share (numerics.crank_step) is refused by
+    run_study as by ringsim check, before anything is written."""
+    path = write_study(tmp_path, base, """
+    [design]
+    kind = "grid"
+    levels = 2
+    [parameters."numerics.crank_step"]
+    distribution = "uniform"
+    lower = 0.5
+    upper = 1.0
+    """, "shared.toml")
+    out = tmp_path / "shared.h5"
+    with pytest.raises(InputError, match="numerics.crank_step"):
+        run_study(load_study(path), out)
+    assert not out.exists() and not list(tmp_path.glob(".shared.h5*"))
+    assert cli.main(["check", str(path)]) == 2

@@ -131,7 +131,7 @@ def _newton_update(u, f, slope, damp, lo, hi, since, width_ref, bisect_only):
     width = width_ref
     u_new = 0.5 * (lo + hi)
     newton_ok = 0
-    if slope < 0.0:
+    if slope < 0.0 and bisect_only == 0:
         cand = u - damp * f / slope
         if cand > lo and cand < hi:
             u_new = cand
@@ -141,9 +141,6 @@ def _newton_update(u, f, slope, damp, lo, hi, since, width_ref, bisect_only):
         if n_since >= 3 and hi - lo > 0.5 * width:
             u_new = 0.5 * (lo + hi)
             newton_ok = 0
-    if bisect_only == 1:
-        u_new = 0.5 * (lo + hi)
-        newton_ok = 0
     if newton_ok == 0:
         n_since = 0
         width = hi - lo

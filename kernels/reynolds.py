@@ -178,7 +178,6 @@ KIND_FULL = 0      # interior full node: unknown p
 KIND_PARTIAL = 1   # partial node: unknown theta
 KIND_EDGE = 2      # full edge node: p = its gas pressure, unknown boundary flux
 
-MAX_PASSES = 60    # active-set passes before the solve gives up (flagged in O_RES)
 LIN_TOL = 1.0e-13  # relative flux change that ends the Newton linearisation [-]
 
 
@@ -874,22 +873,6 @@ def solve_reynolds(hmin: ti.types.ndarray(dtype=ti.f64, ndim=1),
     for r in range(hmin.shape[0]):
         film_solve(r, hmin[r], par, prof, film, wk, out, max_passes)
         film_shear(r, hmin[r], par, prof, wk, out)
-
-
-@ti.kernel
-def read_iterate(wk: ti.types.ndarray(dtype=ti.f64, ndim=3),
-                 par: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                 nodes: ti.types.ndarray(dtype=ti.f64, ndim=3)):
-    """Copy every row's solved pressure [Pa], theta [-] and mean gap [m] in x order into
-    nodes[r, 0..2, j] (tests and plots of a single film)."""
-    for r in range(wk.shape[0]):
-        n = node_count(r, par)
-        sgn = flow_sign(r, par)
-        for i in range(n):
-            j = x_index(i, n, sgn)
-            nodes[r, 0, j] = wk[r, W_P, i]
-            nodes[r, 1, j] = wk[r, W_TH, i]
-            nodes[r, 2, j] = wk[r, W_HT, i]
 
 
 @ti.kernel

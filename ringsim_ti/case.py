@@ -946,3 +946,12 @@ def field_reference() -> list[tuple[str, str, str, str, str]]:
     walk(Case, "")
     return rows
 
+
+
+def validate_case(case: Case) -> Case:
+    """A case made in Python (``dataclasses.replace`` of a loaded one) checked exactly as a
+    case file's: its plain data is built again field by field, with the cross-field rules."""
+    b = _Builder(case.source or "<case built in Python>")
+    rebuilt = dataclasses.replace(b.build(Case, case_to_dict(case)), source=case.source)
+    _check_case(rebuilt, b)
+    return case

@@ -73,7 +73,7 @@ def _check_study(args) -> int:
     """``check`` of a study file: the study, its base case file, traces, shared settings."""
     from .batch import check_study
     from .outpath import check_output_path
-    from .study import load_study
+    from .studies import load_study
 
     if args.sets:
         raise InputError("--set", "--set", args.sets[0], "not for a study file",
@@ -104,17 +104,16 @@ def cmd_check(args) -> int:
 
 def cmd_run(args) -> int:
     from .archprobe import resolve_arch
-    from .case import read_text
     from .compile_notice import announce_if_cold, mark_compiled
     from .model import run_model
-    from .results import resolved_toml, summary_table
-    from .store import write_store
+    from .api import write_run_store
+    from .results import summary_table
+    from .schema import command_line
 
     out = args.output or Path(args.case.stem + ".h5")
     cases, batch, out = prepare_run(args.case, args.sets, out, args.force)
     # an arch this machine lacks is an input error before anything runs or is written
     stamp = announce_if_cold(cases, resolve_arch(args.arch))
-    case_text = read_text(args.case)
     bar = None
     if not args.quiet:
         from tqdm import tqdm
@@ -137,16 +136,8 @@ def cmd_run(args) -> int:
             bar.close()
     mark_compiled(stamp)
     gas = result.gas
-    coords, variables = result.store_contents()
-    attrs = {
-        "title": "ringsim-ti results",
-        "case_file": str(args.case),
-        "case_file_toml": case_text,
-        "resolved_cases_toml": resolved_toml(cases),
-        "set_overrides": "\n".join(args.sets),
-        "conventions": "SI units; crank angle 0 = gas-exchange TDC, firing TDC at 360 deg",
-    }
-    write_store(out, coords, variables, attrs)
+    write_run_store(out, cases, result, arch=args.arch, command=command_line(args.argv),
+                    case_file=args.case, sets=args.sets)
     print(summary_table(cases, gas, result.lube, result.oil))
     n_bad = sum(1 for s in gas.status if s != "ok")
     print(f"\nwrote {out} ({len(cases)} cases, {n_bad} failed)")
@@ -232,6 +223,7 @@ def _safe_output() -> None:
 def main(argv=None) -> int:
     ap = build_parser()
     args = ap.parse_args(argv)
+    args.argv = sys.argv[1:] if argv is None else list(argv)
     _safe_output()
     try:
         return args.func(args)

@@ -12,32 +12,73 @@ if TYPE_CHECKING:   # annotations only: `check` prints resolved_toml without the
     from .solver import GasResult
 
 
+CASE_COORDS = "case_name engine_speed load"       # the CF ``coordinates`` of per-case data
+OUTPUT = {"scalar_output": 1}                      # marks a scalar result (studies, plots)
+
+
+def case_coordinates(names, speeds, loads) -> dict:
+    """The per-case coordinate variables: operating-point name, engine speed, load."""
+    return {
+        "case_name": Variable(("case",), np.array(names, dtype=object), "",
+                              "operating-point name"),
+        "engine_speed": Variable(("case",), np.asarray(speeds, np.float64), "rpm",
+                                 "engine speed"),
+        "load": Variable(("case",), np.asarray(loads, np.float64), "1",
+                         "load as a fraction of full-load power"),
+    }
+
+
+def outcome_variables(converged, cycles, period, reasons) -> dict:
+    """converged / status flags (CF flag_values, flag_meanings) with the status text."""
+    from .schema import CONVERGED_FLAGS, STATUS_FLAGS, status_codes
+
+    return {
+        "cycles": Variable(("case",), np.asarray(cycles).astype(np.int32), "1",
+                           "cycles computed until periodic"),
+        "converged": Variable(("case",), np.asarray(converged).astype(np.int8), "1",
+                              "1 if the cycle converged, else 0", dict(CONVERGED_FLAGS)),
+        "period": Variable(("case",), np.asarray(period).astype(np.int32), "1",
+                           "cycles the converged limit cycle spans (0: not periodic); its "
+                           "crank-angle traces, totals and cycle means are the mean over them"),
+        "status": Variable(("case",), status_codes(reasons), "1", "outcome of the case "
+                           "(reason in status_reason)", dict(STATUS_FLAGS)),
+        "status_reason": Variable(("case",), np.array(reasons, dtype=object), "",
+                                  "'ok' or the failure reason"),
+    }
+
+
 def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tuple[dict, dict]:
     """(coords, variables) of the result store for one batch (lube: a LubeResult, oil: a
     ConsumptionResult, each or None)."""
+    from .friction import piston_motion
+    from .schema import RING_FLANK_FLAGS
+
     ring_names = cases[0].ring_names
     n_rings = len(ring_names)
     seat = np.zeros((len(cases), n_rings, gas.crank_angle.size), dtype=np.int8)
     seat[:, : gas.ring_seat.shape[1]] = gas.ring_seat.astype(np.int8)
+    motion = piston_motion(cases, gas.crank_angle)
     coords = {
         "case": Variable(("case",), np.arange(len(cases)), "1", "case index"),
         "crank_angle": Variable(("crank_angle",), gas.crank_angle, "deg",
                                 "crank angle, 0 = gas-exchange TDC, firing TDC at 360 deg"),
-        "volume": Variable(("volume",), np.array(gas.volume_names, dtype=object), "1",
+        "volume": Variable(("volume",), np.array(gas.volume_names, dtype=object), "",
                            "labyrinth volume, top to bottom"),
-        "ring": Variable(("ring",), np.array(ring_names, dtype=object), "1",
+        "ring": Variable(("ring",), np.array(ring_names, dtype=object), "",
                          "ring, top to bottom"),
     }
     variables = {
-        "case_name": Variable(("case",), np.array([c.name for c in cases], dtype=object), "1",
-                              "operating-point name"),
-        "engine_speed": Variable(("case",), np.array([c.operating.speed for c in cases]), "rpm",
-                                 "engine speed"),
-        "load": Variable(("case",), np.array([c.operating.load for c in cases]), "1",
-                         "load as a fraction of full-load power"),
+        **case_coordinates([c.name for c in cases], [c.operating.speed for c in cases],
+                           [c.operating.load for c in cases]),
+        "piston_position": Variable(("case", "crank_angle"), motion[:, :, 0], "m",
+                                    "piston displacement from TDC (+ towards the crank)"),
+        "piston_velocity": Variable(("case", "crank_angle"), motion[:, :, 1], "m/s",
+                                    "piston velocity (+ towards the crank)"),
         "p_cyl": Variable(("case", "crank_angle"), gas.p_cyl, "Pa", "cylinder pressure"),
         "p_interring": Variable(("case", "volume", "crank_angle"), gas.p_interring, "Pa",
                                 "pressure of the labyrinth volumes"),
+        "p_interring_max": Variable(("case", "volume"), gas.p_interring.max(axis=2), "Pa",
+                                    "peak pressure of the labyrinth volumes", dict(OUTPUT)),
         "mdot_blowby": Variable(("case", "crank_angle"), gas.mdot_blowby, "kg/s",
                                 "gas mass flow into the crankcase, one cylinder (+ to crankcase)"),
         "mdot_blowback": Variable(("case", "crank_angle"), gas.mdot_blowback, "kg/s",
@@ -45,25 +86,25 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tu
                                   "cylinder (+ into the chamber)"),
         "ring_flank": Variable(("case", "ring", "crank_angle"), seat, "1",
                                "groove flank the ring is seated on: +1 lower, -1 upper, "
-                               "0 not modelled (oil ring)"),
+                               "0 not modelled (oil ring)", dict(RING_FLANK_FLAGS)),
         "blowby": Variable(("case",), gas.blowby, "l/min",
                            "engine blow-by at meter conditions (101325 Pa, 293.73 K, "
-                           "M = 28.607 g/mol), all cylinders"),
-        "cycles": Variable(("case",), gas.cycles.astype(np.int32), "1",
-                           "cycles computed until periodic"),
-        "converged": Variable(("case",), gas.converged.astype(np.int32), "1",
-                              "1 if the cycle converged, else 0"),
-        "period": Variable(("case",), _period(gas), "1",
-                           "cycles the converged limit cycle spans (0: not periodic); its "
-                           "crank-angle traces, totals and cycle means are the mean over them"),
-        "status": Variable(("case",), np.array(gas.status, dtype=object), "1",
-                           "'ok' or the failure reason"),
+                           "M = 28.607 g/mol), all cylinders", dict(OUTPUT)),
+        **outcome_variables(gas.converged, gas.cycles, _period(gas), gas.status),
     }
     if lube is not None:
         variables.update(lube_variables(lube))
     if oil is not None:
         variables.update(consumption_variables(oil))
-    return coords, variables
+    return coords, _with_coordinates(variables)
+
+
+def _with_coordinates(variables: dict) -> dict:
+    """Every per-case data variable names the per-case coordinates (CF ``coordinates``)."""
+    for name, var in variables.items():
+        if var.dims[0] == "case" and name not in CASE_COORDS.split():
+            var.attrs.setdefault("coordinates", CASE_COORDS)
+    return variables
 
 
 def consumption_variables(oil) -> dict:
@@ -84,19 +125,21 @@ def consumption_variables(oil) -> dict:
                                   "(its leading-edge pool), consumed in the chamber, one "
                                   "cylinder"),
         "loc_evaporation": Variable(("case",), oil.loc_evaporation, "g/h",
-                                    "oil consumption by evaporation, engine (all cylinders)"),
+                                    "oil consumption by evaporation, engine (all cylinders)",
+                                    dict(OUTPUT)),
         "loc_blowback": Variable(("case",), oil.loc_blowback, "g/h",
-                                 "oil consumption by blow-back entrainment, engine"),
+                                 "oil consumption by blow-back entrainment, engine", dict(OUTPUT)),
         "loc_throwoff": Variable(("case",), oil.loc_throwoff, "g/h",
-                                 "oil consumption by throw-off, engine"),
+                                 "oil consumption by throw-off, engine", dict(OUTPUT)),
         "loc_top_land": Variable(("case",), oil.loc_top_land, "g/h", "oil consumption from "
                                  "the liner above the top ring's TDC position, engine (all the "
                                  "oil the top ring leaves there: an upper bound of this "
-                                 "source)"),
+                                 "source)", dict(OUTPUT)),
         "loc_total": Variable(("case",), oil.loc_total, "g/h", "total oil consumption, engine "
-                              "(evaporation + blow-back + throw-off + top land)"),
+                              "(evaporation + blow-back + throw-off + top land)", dict(OUTPUT)),
         "loc_fuel_ratio": Variable(("case",), oil.loc_fuel_ratio, "1", "oil consumption over "
-                                   "the measured fuel flow (NaN: fuel flow not given)"),
+                                   "the measured fuel flow (NaN: fuel flow not given)",
+                                   dict(OUTPUT)),
         "land_oil_film": Variable(("case",), oil.land_oil_film, "m", "cycle-mean oil film on "
                                   "the liner between the first two rings (the second land's "
                                   "film of the blow-back entrainment)"),
@@ -106,7 +149,7 @@ def consumption_variables(oil) -> dict:
                                               long_name + ", engine, per cycle as a mass rate")
     out["oil_balance_residual_relative"] = Variable(
         ("case",), oil.oil_balance["residual_relative"], "1",
-        "|oil_balance_residual| / oil_balance_through")
+        "|oil_balance_residual| / oil_balance_through", dict(OUTPUT))
     return out
 
 
@@ -117,7 +160,7 @@ def lube_variables(lube) -> dict:
         "moft": Variable(rc, lube.moft, "m", "minimum oil film thickness"),
         "moft_min": Variable(("case", "ring"), lube.moft_min, "m", "smallest minimum oil film "
                              "of the cycle (of any cycle of a limit cycle, whose moft trace is "
-                             "the period mean)"),
+                             "the period mean)", dict(OUTPUT)),
         "f_friction_hd": Variable(rc, lube.f_friction_hd, "N", "viscous friction force on "
                                   "the ring along the piston axis (+ towards the crank)"),
         "f_friction_ct": Variable(rc, lube.f_friction_ct, "N", "asperity friction force on "
@@ -133,9 +176,18 @@ def lube_variables(lube) -> dict:
                              "centre (+ towards the crank)"),
         "oil_film_left": Variable(rc, lube.oil_film_left, "m", "oil film the ring leaves on "
                                   "the liner"),
-        "fmep_hd": Variable(("case", "ring"), lube.fmep_hd, "Pa", "hydrodynamic friction mep"),
-        "fmep_ct": Variable(("case", "ring"), lube.fmep_ct, "Pa", "asperity friction mep"),
-        "fmep": Variable(("case", "ring"), lube.fmep, "Pa", "friction mean effective pressure"),
+        "fmep_hd": Variable(("case", "ring"), lube.fmep_hd, "Pa", "hydrodynamic friction mep",
+                            dict(OUTPUT)),
+        "fmep_ct": Variable(("case", "ring"), lube.fmep_ct, "Pa", "asperity friction mep",
+                            dict(OUTPUT)),
+        "fmep": Variable(("case", "ring"), lube.fmep, "Pa", "friction mean effective pressure",
+                         dict(OUTPUT)),
+        "fmep_pack": Variable(("case",), lube.fmep.sum(axis=1), "Pa", "ring pack friction mep "
+                              "(sum over the rings)", dict(OUTPUT)),
+        "fmep_pack_hd": Variable(("case",), lube.fmep_hd.sum(axis=1), "Pa", "ring pack "
+                                 "hydrodynamic friction mep", dict(OUTPUT)),
+        "fmep_pack_ct": Variable(("case",), lube.fmep_ct.sum(axis=1), "Pa", "ring pack "
+                                 "asperity friction mep", dict(OUTPUT)),
         "newton_iterations_mean": Variable(("case",), lube.newton_iterations_mean, "1",
                                            "Newton iterations per ring face and crank step"),
         "newton_iterations_max": Variable(("case",), lube.newton_iterations_max, "1",

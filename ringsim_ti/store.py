@@ -1,16 +1,18 @@
 """HDF5 result stores: a netCDF-style contract that xarray and plain h5py read.
 
-Layout (all at the file's root, so ``xarray.open_dataset(path,
-engine="h5netcdf")`` needs no group argument):
+The layout is the one schema of :mod:`ringsim_ti.schema` (docs/store.md), all at the
+file's root so ``xarray.open_dataset(path, engine="h5netcdf")`` needs no group
+argument: HDF5 dimension scales (``case``, ``crank_angle`` [deg], ``volume``, ``ring``)
+attached to every variable's axes; ``units``, ``long_name`` and the CF attributes
+(``coordinates``, ``flag_values`` / ``flag_meanings``) on every variable; flags as
+integers (netCDF readers drop booleans), texts as UTF-8 strings; the provenance
+attributes of :func:`ringsim_ti.schema.provenance` at the root.
 
-- dimensions are HDF5 dimension scales: ``case`` (integer index),
-  ``crank_angle`` [deg] (the converged cycle), ``volume`` (labyrinth volume
-  names), ``ring`` (ring names); every variable's axes are attached to them;
-- every variable carries ``units`` and ``long_name``;
-- flags are integers (netCDF readers drop booleans), texts are UTF-8 strings;
-- root attributes: ``ringsim_ti_version``, ``created`` (UTC, ISO 8601), the
-  case file's text (``case_file_toml``), the resolved cases
-  (``resolved_cases_toml``) and the command-line ``--set`` overrides.
+Why a hand-written writer rather than ``Dataset.to_netcdf(engine="h5netcdf")``: the
+study store (:mod:`ringsim_ti.study_store`) fills early-allocated, chunk-aligned
+datasets in place chunk by chunk and checksums them for a crash-safe resume, which
+``to_netcdf`` cannot do; the run store shares its variable description
+(:func:`describe`) so both read alike.
 
 Writes are atomic: the file is written under a temporary name in the target
 directory and renamed when complete, so an interrupted run leaves no
@@ -18,15 +20,12 @@ half-written store.
 """
 from __future__ import annotations
 
-import datetime as _dt
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
 import numpy as np
-
-from . import __version__
 
 STR = h5py.string_dtype("utf-8")
 
@@ -37,6 +36,16 @@ class Variable:
     data: np.ndarray
     units: str
     long_name: str
+    attrs: dict = field(default_factory=dict)   # further CF attributes (flag_values, ...)
+
+
+def describe(ds, var: Variable) -> None:
+    """The CF attributes of a dataset: units, long_name and the variable's own."""
+    if var.units:                       # texts carry no unit
+        ds.attrs["units"] = var.units
+    ds.attrs["long_name"] = var.long_name
+    for key, value in var.attrs.items():
+        ds.attrs[key] = value
 
 
 def _chunks(shape: tuple[int, ...], itemsize: int) -> tuple[int, ...] | None:
@@ -61,8 +70,7 @@ def write_store(path: Path, coords: dict[str, Variable], variables: dict[str, Va
                 ds = f.create_dataset(name, data=data.astype(object) if data.dtype.kind in "UO"
                                       else data, dtype=STR if data.dtype.kind in "UO" else None)
                 ds.make_scale(name)
-                ds.attrs["units"] = var.units
-                ds.attrs["long_name"] = var.long_name
+                describe(ds, var)
             for name, var in variables.items():
                 data = np.asarray(var.data)
                 is_text = data.dtype.kind in "UO"
@@ -76,12 +84,9 @@ def write_store(path: Path, coords: dict[str, Variable], variables: dict[str, Va
                                       dtype=STR if is_text else None, **kwargs)
                 for i, dim in enumerate(var.dims):
                     ds.dims[i].attach_scale(f[dim])
-                ds.attrs["units"] = var.units
-                ds.attrs["long_name"] = var.long_name
+                describe(ds, var)
             for key, value in attrs.items():
                 f.attrs[key] = value
-            f.attrs["ringsim_ti_version"] = __version__
-            f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
         os.replace(tmp, path)
     finally:
         if tmp.exists():

@@ -1,4 +1,4 @@
-"""``ringsim study``: the command line of studies (also ``python -m ringsim_ti.study``).
+"""``ringsim study``: the command line of studies (also ``python -m ringsim_ti.studies``).
 
 Exit codes: 0 all cases ok, 1 some cases failed, 2 bad input (one line
 ``ringsim: error: ...``, nothing written), 130 interrupted (the store keeps
@@ -79,10 +79,13 @@ def run_study_cli(args) -> int:
     if not args.quiet and not sys.stderr.isatty():
         def log(line):
             print(f"ringsim study: {line}", file=sys.stderr, flush=True)
+    from .schema import command_line
+
     try:
         res = run_study(study, out, resume=args.resume, force=args.force, max_memory=max_memory,
                         chunk_samples=args.chunk_samples, traces=args.traces, arch=args.arch,
-                        quiet=args.quiet, log=log)
+                        quiet=args.quiet, log=log,
+                        command=command_line(getattr(args, "argv", None)))
     except KeyboardInterrupt:
         print(f"ringsim study: interrupted; {out} holds every finished chunk; continue with "
               f"--resume", file=sys.stderr)
@@ -118,7 +121,7 @@ def _refuse_inputs_as_output(out: Path, study) -> None:
 
 
 def main(argv=None) -> int:
-    """``python -m ringsim_ti.study STUDY.toml ...`` (same as ``ringsim study``)."""
+    """``python -m ringsim_ti.studies STUDY.toml ...`` (same as ``ringsim study``)."""
     from .cli import main as cli_main
 
     return cli_main(["study", *(sys.argv[1:] if argv is None else argv)])

@@ -23,13 +23,15 @@ import numpy as np
 
 from .case import Case, resolve_cases
 from .errors import InputError
+from .results import case_coordinates, outcome_variables
+from .schema import REJECTED_PREFIX
 from .store import Variable
 from .study_file import Study
 from .study_identity import check_same_inputs, study_inputs
 from .study_lock import StoreLock
 from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 from .study_store import StudyStore
-from .study_summary import output_names, sensitivity_tables
+from .study_summary import sensitivity_tables
 from .study_warm import nominal_warm_start
 
 
@@ -52,11 +54,12 @@ def warn_stderr(line: str) -> None:
 def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = False,
               max_memory: int | None = None, chunk_samples: int | None = None,
               traces: bool = False, arch: str = "cpu", quiet: bool = True, log=None,
-              warn=warn_stderr) -> StudyOutcome:
+              warn=warn_stderr, command: str | None = None) -> StudyOutcome:
     """Run (or continue) a study into the store ``out``; returns counts and timing.
 
     ``force`` replaces an existing file; ``log`` (a line -> None) gets a line per chunk;
-    ``warn`` gets the damaged-chunk reports of a resume (default: stderr)."""
+    ``warn`` gets the damaged-chunk reports of a resume (default: stderr); ``command``:
+    the command line the store records (default: this process's)."""
     from .archprobe import resolve_arch
     from .batch import check_study
     from .model import run_model
@@ -78,13 +81,13 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
         else:
             warm = nominal()
             store = _create(out, study, {**inputs, **warm.attrs()}, base_cases, max_memory,
-                            chunk_samples, traces)
+                            chunk_samples, traces, _provenance(arch, command))
             damaged = []
             chunk_samples = int(store.f.attrs["chunk_samples"])   # as chosen for the memory
         try:
             n_chunks = store.n_chunks
             n_failed, chunks_run = _run_chunks(store, study, traces, arch, quiet, log, run_model,
-                                               warm)
+                                               warm, {c.name: c for c in base_cases})
             _finish(store, study)
         finally:
             store.close()
@@ -99,8 +102,14 @@ def _refuse_existing(out: Path, force: bool) -> None:
                          "that study, or --force to replace it")
 
 
+def _provenance(arch: str, command: str | None) -> dict:
+    from .schema import command_line, provenance
+
+    return provenance("study", arch, command or command_line())
+
+
 def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_memory,
-            chunk_samples, traces: bool) -> StudyStore:
+            chunk_samples, traces: bool, provenance: dict) -> StudyStore:
     from .results import resolved_toml
     import scipy
 
@@ -110,53 +119,72 @@ def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_m
         per_case = max(case_bytes(by_name[o]) for o in study.operating_points)
         chunk_samples = chunk_samples_for(max_memory or default_max_memory(), per_case, P,
                                           study.n_samples)
-    attrs = {"title": "ringsim-ti study", **inputs,
+    attrs = {**provenance, "title": "ringsim-ti study", **inputs,
              "resolved_base_cases_toml": resolved_toml(base_cases),
              "chunk_samples": int(chunk_samples), "traces": int(traces),
              "scipy_version": scipy.__version__,
-             "conventions": "SI units; crank angle 0 = gas-exchange TDC, firing TDC at 360 deg; "
-                            "case = sample * n_operating_points + point"}
-    coords = {"parameter": Variable(("parameter",), np.array(study.paths, dtype=object), "1",
-                                    "varied case field (the path --set takes)")}
-    variables = {"parameter_units": Variable(("parameter",), np.array(
-        [p.unit for p in study.parameters], dtype=object), "1", "SI unit of each varied parameter"),
-        **_sample_rows(study, 0, study.n_samples), **_case_status(study.n_cases)}
+             "comment": "SI units; crank angle 0 = gas-exchange TDC, firing TDC at 360 deg; "
+                        "case = sample * n_operating_points + point"}
+    coords = {"parameter": Variable(("parameter",), np.array(study.paths, dtype=object), "",
+                                    "varied case field (the path --set takes), design order")}
+    variables = {**_sample_rows(study, 0, study.n_samples, by_name),
+                 **_case_status(study.n_cases)}
     starts = np.arange(0, study.n_samples, chunk_samples) * P
     return StudyStore.create(out, study.n_cases, starts, coords, variables, attrs)
 
 
-def _sample_rows(study: Study, s0: int, s1: int) -> dict[str, Variable]:
-    """The design's per-case variables for samples s0:s1 (cases s0 P : s1 P)."""
+STUDY_COORDS = "case_name engine_speed load sample operating_point"
+
+
+def _sample_rows(study: Study, s0: int, s1: int, base: dict[str, Case]) -> dict[str, Variable]:
+    """The design's per-case variables for samples s0:s1 (cases s0 P : s1 P): the case
+    coordinates and one variable per varied parameter (named by its path)."""
     P = len(study.operating_points)
-    return {
-        "sample_value": Variable(("case", "parameter"), np.repeat(study.values[s0:s1], P, axis=0),
-                                 ", ".join(f"{p.path}: {p.unit}" for p in study.parameters),
-                                 "value of each varied parameter (SI, units per parameter in "
-                                 "parameter_units)"),
-        "sample": Variable(("case",), np.repeat(np.arange(s0, s1), P), "1",
-                           "sample index (row of the design)"),
-        "case_name": Variable(("case",), np.array(study.operating_points * (s1 - s0),
-                                                  dtype=object), "1", "operating-point name"),
-    }
+    points = [base[o] for o in study.operating_points]
+    n = s1 - s0
+    out = case_coordinates(study.operating_points * n, [c.operating.speed for c in points] * n,
+                           [c.operating.load for c in points] * n)
+    out["sample"] = Variable(("case",), np.repeat(np.arange(s0, s1), P), "1",
+                             "sample index (row of the design)")
+    out["operating_point"] = Variable(("case",), np.array(study.operating_points * n,
+                                                          dtype=object), "", "operating point")
+    for j, p in enumerate(study.parameters):
+        out[p.path] = Variable(("case",), np.repeat(study.values[s0:s1, j], P), p.unit,
+                               f"sampled value of {p.path}", _parameter_attrs(p))
+    return out
 
 
-def _case_status(n: int, converged=None, cycles=None, status=None,
+def _parameter_attrs(p) -> dict:
+    """CF attributes of a varied parameter: its design description and tolerance band."""
+    attrs = {"study_parameter": 1, "coordinates": STUDY_COORDS,
+             "distribution": json.dumps(p.describe())}
+    d = p.distribution
+    if d is not None and d.kind == "tolerance":
+        attrs.update(nominal=d.spec["nominal"], valid_min=d.spec["nominal"] - d.spec["tolerance"],
+                     valid_max=d.spec["nominal"] + d.spec["tolerance"])
+    elif d is not None:
+        attrs["nominal"] = d.nominal
+    return attrs
+
+
+def _case_status(n: int, converged=None, cycles=None, period=None, reasons=None,
                  warm=None) -> dict[str, Variable]:
-    """converged / cycles / status / warm_started of n cases (default: a chunk not run
-    yet)."""
-    return {
-        "warm_started": Variable(("case",), np.zeros(n, np.int32) if warm is None else warm,
-                                 "1", "1 if the case started from its nominal case's converged "
-                                 "state ([design] warm_start, ringsim_ti.warm_start), 0 if from "
-                                 "the clean start"),
-        "converged": Variable(("case",), np.zeros(n, np.int32) if converged is None else converged,
-                              "1", "1 if the cycle converged, else 0 (also 0 for a chunk not "
-                              "run yet)"),
-        "cycles": Variable(("case",), np.zeros(n, np.int32) if cycles is None else cycles, "1",
-                           "cycles computed until periodic"),
-        "status": Variable(("case",), np.full(n, "", dtype=object) if status is None else status,
-                           "1", "'ok' or the failure reason ('' while the chunk has not run)"),
-    }
+    """converged / cycles / period / status / warm_started of n cases (default: a chunk
+    not run yet)."""
+    zeros = np.zeros(n, np.int32)
+    out = outcome_variables(zeros if converged is None else converged,
+                            zeros if cycles is None else cycles,
+                            zeros if period is None else period,
+                            np.full(n, "", dtype=object) if reasons is None else reasons)
+    out["warm_started"] = Variable(("case",), (zeros if warm is None else warm).astype(np.int8),
+                                   "1", "1 if the case started from its nominal case's "
+                                   "converged state ([design] warm_start, ringsim_ti.warm_start)"
+                                   ", 0 if from the clean start",
+                                   {"flag_values": np.array([0, 1], np.int8),
+                                    "flag_meanings": "clean_start warm_start"})
+    for var in out.values():
+        var.attrs["coordinates"] = STUDY_COORDS
+    return out
 
 
 # ------------------------------------------------------------------ resume
@@ -191,27 +219,31 @@ def _reopen(out: Path, study: Study, inputs: dict, traces: bool, warn, nominal):
 def _check_samples(store: StudyStore, study: Study, damaged: list[int]) -> None:
     """The sample values of the intact finished chunks are the study's (same sampler)."""
     expected = np.repeat(study.values, len(study.operating_points), axis=0)
-    stored = store.f["sample_value"][()]
     intact = store.chunk_done()
     intact[damaged] = False
     rows = store.case_mask(intact)
-    if stored.shape != expected.shape or not np.array_equal(stored[rows], expected[rows]):
-        raise InputError(str(store.path), "--resume", "sample_value", "the store's samples "
-                         "differ from the study's (another sampler version?)",
-                         "the same study, seed and sample count")
+    for j, path in enumerate(study.paths):
+        stored = store.f[path][()] if path in store.f else None
+        if stored is None or stored.shape != expected[:, j].shape or \
+                not np.array_equal(stored[rows], expected[rows, j]):
+            raise InputError(str(store.path), "--resume", path, "the store's samples differ "
+                             "from the study's (another sampler version?)",
+                             "the same study, seed and sample count")
 
 
 # ------------------------------------------------------------------ chunks
-def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_model, warm):
+def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_model, warm,
+                base: dict[str, Case]):
     """Run every chunk not done; returns (failed cases in the store, chunks run now)."""
     done = store.chunk_done()
     rows = store.case_mask(done)
     progress = _Progress(study.n_cases, store.n_chunks, quiet)
-    progress.add(int(rows.sum()), store.read("converged")[rows], store.read("status")[rows])
+    progress.add(int(rows.sum()), store.read("converged")[rows],
+                 store.read("status_reason")[rows])
     todo = np.flatnonzero(~done)
     try:
         for k in todo:
-            _run_chunk(store, study, int(k), traces, arch, progress, run_model, warm)
+            _run_chunk(store, study, int(k), traces, arch, progress, run_model, warm, base)
             if log is not None:
                 a, b = store.rows(int(k))
                 log(f"chunk {k + 1}/{store.n_chunks} written (cases {a}-{b - 1}; "
@@ -222,15 +254,13 @@ def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_m
 
 
 def _run_chunk(store: StudyStore, study: Study, k: int, traces: bool, arch, progress,
-               run_model, warm) -> None:
+               run_model, warm, base: dict[str, Case]) -> None:
     a, b = store.rows(k)
     n = b - a
     P = len(study.operating_points)
     cases, rows, status = _chunk_cases(study, a, b)
-    converged = np.zeros(n, np.int32)
-    cycles = np.zeros(n, np.int32)
-    started = np.zeros(n, np.int32)
-    coords, variables, attrs = {}, {}, {}
+    converged, cycles, period, started = (np.zeros(n, np.int32) for _ in range(4))
+    coords, variables = {}, {}
     if cases:
         res = run_model(cases, progress=progress.batch(k, n - len(rows)), arch=arch,
                         warm=warm.for_cases(cases))
@@ -238,10 +268,11 @@ def _run_chunk(store: StudyStore, study: Study, k: int, traces: bool, arch, prog
         converged[rows] = np.asarray(res.converged).astype(np.int32)
         cycles[rows] = np.asarray(res.cycles).astype(np.int32)
         started[rows] = np.asarray(res.gas.warm_started).astype(np.int32)
-        coords, variables, attrs = _batch_variables(res, rows, n, traces)
-    variables.update(_case_status(n, converged, cycles, status, started))
-    variables.update(_sample_rows(study, a // P, b // P))
-    store.write_chunk(k, coords, variables, attrs)
+        coords, variables = _batch_variables(res, rows, n, traces)
+        period[rows] = variables.pop("period").data[rows]
+    variables.update(_case_status(n, converged, cycles, period, status, started))
+    variables.update(_sample_rows(study, a // P, b // P, base))
+    store.write_chunk(k, coords, variables)
     progress.add(n, converged, status)
 
 
@@ -257,33 +288,32 @@ def _chunk_cases(study: Study, a: int, b: int) -> tuple[list[Case], np.ndarray, 
             resolved = {c.name: c for c in resolve_cases(study.base, study.sets_for(i),
                                                          only=set(study.operating_points))}
         except InputError as exc:
-            status[(i * P - a):(i * P - a + P)] = f"invalid input: {exc.message()}"
+            status[(i * P - a):(i * P - a + P)] = f"{REJECTED_PREFIX}{exc.message()}"
             continue
         cases += [resolved[name] for name in study.operating_points]
         rows += range(i * P - a, i * P - a + P)
     return cases, np.array(rows, dtype=np.int64), status
 
 
+SAMPLE_ROWS = {"case_name", "engine_speed", "load", "cycles", "converged", "status",
+               "status_reason", "warm_started"}
+
+
 def _batch_variables(res, rows: np.ndarray, n: int, traces: bool):
-    """(coords, variables, attrs) of a model result placed at its chunk rows: the scalar
-    outputs (flagged study_output) and, with ``traces``, the crank-resolved variables."""
-    coords, variables, attrs = {}, {}, {}
+    """(coords, variables) of a model result placed at its chunk rows: every per-case
+    variable of the run store but the crank-resolved ones (those too with ``traces``)."""
+    coords, variables = {}, {}
     rcoords, rvars = res.store_contents()
-    scal = res.scalars()
     for name, var in rvars.items():
-        if name in ("converged", "cycles", "status", "case_name", "warm_started") \
-                or var.dims[0] != "case":
+        if name in SAMPLE_ROWS or var.dims[0] != "case":
             continue
-        if name in scal or (len(var.dims) > 1 and not traces):
+        if "crank_angle" in var.dims and not traces:
             continue
+        var.attrs["coordinates"] = STUDY_COORDS
         variables[name] = _scatter(var, rows, n)
         for dim in var.dims[1:]:
             coords[dim] = rcoords[dim]
-    for name, (vals, units, long_name) in scal.items():
-        variables[name] = _scatter(Variable(("case",), np.asarray(vals, np.float64), units,
-                                            long_name), rows, n)
-        attrs[name] = {"study_output": 1}
-    return coords, variables, attrs
+    return coords, variables
 
 
 def _scatter(var: Variable, rows: np.ndarray, n: int) -> Variable:
@@ -296,7 +326,7 @@ def _scatter(var: Variable, rows: np.ndarray, n: int) -> Variable:
     else:
         full = np.zeros((n,) + data.shape[1:], dtype=data.dtype)
     full[rows] = data
-    return Variable(var.dims, full, var.units, var.long_name)
+    return Variable(var.dims, full, var.units, var.long_name, var.attrs)
 
 
 def _finish(store: StudyStore, study: Study) -> None:
@@ -304,15 +334,27 @@ def _finish(store: StudyStore, study: Study) -> None:
     P = len(study.operating_points)
     converged = store.read("converged").astype(bool)
     outputs = {}
-    for name in sorted(store.names_with_attr("study_output")):
-        y = np.where(converged, store.read(name).astype(np.float64), np.nan)
-        keys = output_names([name], study.operating_points)
-        outputs.update({key: y[j::P] for j, key in enumerate(keys)})
+    for name in sorted(store.names_with_attr("scalar_output")):
+        y = store.read(name).astype(np.float64)
+        y[~converged] = np.nan
+        outputs.update(output_columns(name, y, store))
     if not outputs:
         store.finish({}, {}, {})
         return
-    coords, variables = sensitivity_tables(study.kind, study.values, outputs, study.seed)
+    per_point = {key: y.reshape(-1, P) for key, y in outputs.items()}
+    coords, variables = sensitivity_tables(study.kind, study.values, per_point,
+                                           study.operating_points, study.seed)
     store.finish(coords, variables, {})
+
+
+def output_columns(name: str, y: np.ndarray, store: StudyStore) -> dict[str, np.ndarray]:
+    """A scalar output as (case,) columns: ``name`` or ``name[label]`` along its second
+    dimension (ring, volume)."""
+    if y.ndim == 1:
+        return {name: y}
+    dim = store.f[name].dims[1].keys()[0]
+    labels = store.read(dim)
+    return {f"{name}[{label}]": y[:, j] for j, label in enumerate(labels)}
 
 
 # ------------------------------------------------------------------ progress

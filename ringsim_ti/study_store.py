@@ -1,7 +1,7 @@
 """Crash-safe, resumable HDF5 study stores (the single-run store contract, filled by chunks).
 
-Same contract as :mod:`ringsim_ti.store`: everything at the file's root,
-netCDF-style dimension scales (``xarray.open_dataset(path,
+Same schema as the run store (:mod:`ringsim_ti.schema`, docs/store.md): the data
+at the file's root, netCDF-style dimension scales (``xarray.open_dataset(path,
 engine="h5netcdf")`` opens it), ``units`` and ``long_name`` on every
 variable, flags as integers, texts as UTF-8 strings (per-case texts fixed-width,
 marked ``_Encoding = "utf-8"``). ``case`` is the sample dimension; every
@@ -21,9 +21,11 @@ must leave every finished chunk intact, ../shared/reference/hdf5-notes.md):
   re-allocated, which rewrites index nodes that finished chunks share).
 - **Done is recorded last.** A chunk's rows are written and flushed; then
   its SHA-256 over its rows of every per-case dataset goes to
-  ``chunk_sha256[k]`` and is flushed; then ``chunk_done[k] = 1`` is flushed and
-  the file fsync'ed. A set flag therefore means the chunk's data and checksum
-  are on disk. Both are fixed-size datasets written in place.
+  ``bookkeeping/chunk_sha256[k]`` and is flushed; then
+  ``bookkeeping/chunk_done[k] = 1`` is flushed and the file fsync'ed (the
+  ``bookkeeping`` group keeps these records apart from the data). A set flag
+  therefore means the chunk's data and checksum are on disk. Both are fixed-size
+  datasets written in place.
 - **Resume verifies, not trusts.** :meth:`StudyStore.damaged_chunks` re-reads
   every chunk marked done and compares its checksum; a chunk that differs or
   cannot be read is recomputed.
@@ -40,7 +42,6 @@ moments ``create:written`` (not yet renamed), ``create:done``,
 """
 from __future__ import annotations
 
-import datetime as _dt
 import hashlib
 import os
 import signal
@@ -51,7 +52,8 @@ import numpy as np
 
 from .errors import InputError
 from .outpath import HDF5_SIGNATURE
-from .store import Variable
+from .schema import STORE_VERSION
+from .store import Variable, describe
 
 STR = h5py.string_dtype("utf-8")
 DIGEST = h5py.string_dtype("ascii", 64)        # SHA-256, hex
@@ -59,7 +61,7 @@ TEXT_BYTES = 256               # width of a per-case text written later (failure
 CHUNK_BYTES = 1 << 20          # ~1 MiB per HDF5 chunk at most (hdf5-notes)
 MAX_CHUNK_ROWS = 65536
 LIBVER = ("earliest", "v110")  # readable by older HDF5 (not the HDF5 2.0 format)
-STUDY_FORMAT = "ringsim-ti study store 2"
+BOOK = "bookkeeping"           # HDF5 group of the chunk records (not among the data)
 KILL_ENV = "RINGSIM_TI_KILL_AT"
 RESTART = "--force starts the study again in this file, or give another -o"
 
@@ -149,8 +151,6 @@ class StudyStore:
             store._layout(n_cases, np.asarray(chunk_start, np.int64), coords, variables)
             for key, value in attrs.items():
                 f.attrs[key] = value
-            f.attrs["study_format"] = STUDY_FORMAT
-            f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
             f.attrs["complete"] = 0
         _fsync(tmp)
         kill_point("create:written")
@@ -164,18 +164,17 @@ class StudyStore:
         n_chunks = len(chunk_start)
         self._case_dataset("case", Variable(("case",), np.arange(n_cases, dtype=np.int64), "1",
                                             "case index (sample x operating point)"), scale=True)
-        self._coord("chunk", Variable(("chunk",), np.arange(n_chunks, dtype=np.int64), "1",
-                                      "study chunk index (one model batch each)"))
         for name, var in coords.items():
             self._coord(name, var)
-        self._dataset("chunk_start", Variable(("chunk",), chunk_start, "1",
-                                              "first case index of each chunk"))
-        self._dataset("chunk_sha256", Variable(("chunk",), np.zeros(n_chunks, "S64"), "1",
-                                               "SHA-256 of the chunk's rows of every per-case "
-                                               "variable, written before chunk_done"), DIGEST)
-        self._dataset("chunk_done", Variable(("chunk",), np.zeros(n_chunks, np.int8), "1",
-                                             "1 once the chunk's results and checksum are on "
-                                             "disk, else 0"))
+        book = self.f.create_group(BOOK)
+        book.attrs["long_name"] = "study chunks: one model batch each, written in place"
+        book.create_dataset("chunk_start", data=chunk_start).attrs["long_name"] = \
+            "first case index of each chunk"
+        book.create_dataset("chunk_sha256", data=np.zeros(n_chunks, "S64"), dtype=DIGEST) \
+            .attrs["long_name"] = ("SHA-256 of the chunk's rows of every per-case variable, "
+                                   "written before chunk_done")
+        book.create_dataset("chunk_done", data=np.zeros(n_chunks, np.int8)).attrs["long_name"] \
+            = "1 once the chunk's results and checksum are on disk, else 0"
         for name, var in variables.items():
             if var.dims[0] == "case":
                 self._case_dataset(name, var)
@@ -198,15 +197,18 @@ class StudyStore:
         except OSError as exc:
             raise _open_error(path, exc) from None
         try:
-            fmt = f.attrs.get("study_format")
-            usable = fmt == STUDY_FORMAT and "chunk_done" in f and "chunk_sha256" in f
+            version = f.attrs.get("store_version")
+            is_study = f.attrs.get("store_kind") == "study"
+            usable = (is_study and version == STORE_VERSION
+                      and f"{BOOK}/chunk_done" in f and f"{BOOK}/chunk_sha256" in f)
         except OSError as exc:                  # the root group itself is damaged
             f.close()
             raise _open_error(path, exc) from None
         if not usable:
             f.close()
-            reason = (f"written by an older ringsim ({fmt}) that did not record chunk checksums"
-                      if fmt else "an HDF5 file but not a ringsim study store")
+            reason = (f"a study store of another schema (store_version {version}, this "
+                      f"ringsim-ti resumes {STORE_VERSION})" if version is not None and is_study
+                      else "an HDF5 file but not a ringsim study store of this schema")
             raise InputError(str(path), "--resume", path.name, reason, RESTART)
         return cls(f, path)
 
@@ -257,8 +259,7 @@ class StudyStore:
         else:
             for i, dim in enumerate(var.dims):
                 ds.dims[i].attach_scale(self.f[dim])
-        ds.attrs["units"] = var.units
-        ds.attrs["long_name"] = var.long_name
+        describe(ds, var)
 
     # ------------------------------------------------------------ chunks
     @property
@@ -273,7 +274,8 @@ class StudyStore:
     def bounds(self) -> np.ndarray:
         """Chunk boundaries: chunk k is cases ``bounds[k]:bounds[k + 1]``."""
         if not hasattr(self, "_bounds"):
-            self._bounds = np.append(self.f["chunk_start"][()], self.f["case"].shape[0])
+            self._bounds = np.append(self.f[f"{BOOK}/chunk_start"][()],
+                                     self.f["case"].shape[0])
         return self._bounds
 
     def rows(self, k: int) -> tuple[int, int]:
@@ -284,7 +286,7 @@ class StudyStore:
         return np.repeat(np.asarray(chunks, bool), np.diff(self.bounds))
 
     def chunk_done(self) -> np.ndarray:
-        return self.f["chunk_done"][()].astype(bool)
+        return self.f[f"{BOOK}/chunk_done"][()].astype(bool)
 
     def case_names(self) -> list[str]:
         """Names of the per-case datasets (first axis the ``case`` dimension), sorted."""
@@ -305,11 +307,11 @@ class StudyStore:
             h.update(np.ascontiguousarray(block).tobytes())
         return h.hexdigest()
 
-    def write_chunk(self, k: int, coords: dict[str, Variable], variables: dict[str, Variable],
-                    extra_attrs: dict[str, dict] | None = None) -> None:
+    def write_chunk(self, k: int, coords: dict[str, Variable],
+                    variables: dict[str, Variable]) -> None:
         """Write chunk k's rows of ``variables``; flush; checksum; flush; flag; flush + fsync."""
         kill_point(f"chunk:{k}:begin")
-        restamp = self._create_new(coords, variables, extra_attrs or {})
+        restamp = self._create_new(coords, variables)
         kill_point(f"chunk:{k}:created")
         names = sorted(variables)
         for i, name in enumerate(names):
@@ -320,16 +322,16 @@ class StudyStore:
         self.f.flush()
         kill_point(f"chunk:{k}:flushed")
         for j in [*restamp, k]:
-            self.f["chunk_sha256"][j] = self.chunk_digest(j).encode()
+            self.f[f"{BOOK}/chunk_sha256"][j] = self.chunk_digest(j).encode()
         self.f.flush()
         kill_point(f"chunk:{k}:stamped")
-        self.f["chunk_done"][k] = 1
+        self.f[f"{BOOK}/chunk_done"][k] = 1
         kill_point(f"chunk:{k}:flagged")
         self.f.flush()
         _fsync(self.path)
         kill_point(f"chunk:{k}:done")
 
-    def _create_new(self, coords, variables, extra_attrs) -> list[int]:
+    def _create_new(self, coords, variables) -> list[int]:
         """Create the coordinates and per-case variables a chunk writes first; returns the
         finished chunks whose checksums now cover more variables (their fill values)."""
         for name, var in coords.items():
@@ -337,9 +339,7 @@ class StudyStore:
                 self._coord(name, var)
         new = [n for n in variables if n not in self.f]
         for name in new:
-            ds = self._case_dataset(name, variables[name])
-            for key, value in extra_attrs.get(name, {}).items():
-                ds.attrs[key] = value
+            self._case_dataset(name, variables[name])
         return [int(j) for j in np.flatnonzero(self.chunk_done())] if new else []
 
     def _write_rows(self, k: int, name: str, var: Variable) -> None:
@@ -353,7 +353,7 @@ class StudyStore:
 
     def damaged_chunks(self) -> list[int]:
         """Chunks marked done whose rows no longer match their checksum or cannot be read."""
-        stored = self.f["chunk_sha256"][()]
+        stored = self.f[f"{BOOK}/chunk_sha256"][()]
         bad = []
         for k in np.flatnonzero(self.chunk_done()):
             try:
@@ -366,9 +366,9 @@ class StudyStore:
 
     def forget_chunks(self, chunks: list[int]) -> None:
         """Clear the done flags of ``chunks`` (to be recomputed), flushed and synced."""
-        done = self.f["chunk_done"][()]
+        done = self.f[f"{BOOK}/chunk_done"][()]
         done[chunks] = 0
-        self.f["chunk_done"][...] = done
+        self.f[f"{BOOK}/chunk_done"][...] = done
         self.f.flush()
         _fsync(self.path)
 

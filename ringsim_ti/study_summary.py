@@ -20,13 +20,6 @@ SOBOL_TABLES = (("S1", "sobol_first", "first-order Sobol index"),
                 ("ST_conf", "sobol_total_conf", "95 % bootstrap half-width of sobol_total"))
 
 
-def output_names(names: list[str], points: list[str]) -> list[str]:
-    """Output keys: the name alone for one operating point, ``name@point`` for several."""
-    if len(points) == 1:
-        return list(names)
-    return [f"{n}@{p}" for n in names for p in points]
-
-
 def spearman(values: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Spearman rank correlation of y with each column of values (finite y only)."""
     from scipy import stats
@@ -77,37 +70,48 @@ def sensitivity(kind: str, values: np.ndarray, outputs: dict[str, np.ndarray],
 
 
 def sensitivity_tables(kind: str, values: np.ndarray, outputs: dict[str, np.ndarray],
-                       seed: int) -> tuple[dict[str, Variable], dict[str, Variable]]:
-    """The store's ``output`` coordinate and (output, parameter) sensitivity variables."""
-    res = sensitivity(kind, values, outputs, seed)
-    coords = {"output": Variable(("output",), np.array(list(outputs), dtype=object), "1",
-                                 "scalar output (name@operating point when a study has several)")}
-    variables = {"spearman": Variable(("output", "parameter"), res["spearman"], "1",
+                       points: list[str], seed: int) -> tuple[dict, dict]:
+    """The store's ``point`` and ``output`` coordinates and the (point, output, parameter)
+    sensitivity variables; ``outputs``: label -> (samples, points) values."""
+    per_point = [sensitivity(kind, values, {k: y[:, j] for k, y in outputs.items()}, seed)
+                 for j in range(len(points))]
+    coords = {"point": Variable(("point",), np.array(points, dtype=object), "",
+                                "operating point of the sensitivity tables"),
+              "output": Variable(("output",), np.array(list(outputs), dtype=object), "",
+                                 "scalar output (name[ring or volume] for per-ring and "
+                                 "per-volume outputs)")}
+    dims = ("point", "output", "parameter")
+    variables = {"spearman": Variable(dims, np.stack([r["spearman"] for r in per_point]), "1",
                                       "Spearman rank correlation of output and parameter "
                                       "(converged cases)")}
     for _, var, text in SOBOL_TABLES:
-        if var in res:
-            variables[var] = Variable(("output", "parameter"), res[var], "1",
+        if var in per_point[0]:
+            variables[var] = Variable(dims, np.stack([r[var] for r in per_point]), "1",
                                       text + " (SALib, Saltelli design; NaN if a case failed)")
     return coords, variables
 
 
 # ------------------------------------------------------------------ text summary
 def summary(path: Path) -> str:
-    """P5/P50/P95 of every scalar output (converged cases) and the rank correlations."""
+    """P5/P50/P95 of every scalar output (converged cases) and the rank correlations,
+    per operating point."""
     import h5py
 
     with h5py.File(path, "r") as f:
         lines = _percentile_table(f)
-        if "spearman" in f:
-            params = list(f["parameter"].asstr()[()])
-            names = list(f["output"].asstr()[()])
-            lines += ["", "Spearman rank correlation [1] (rows: outputs, columns: parameters; "
-                      "-: output or parameter constant)"]
-            lines += _table(["output", *params], _index_rows(names, f["spearman"][()], "+.3f"))
-        if "sobol_total" in f:
-            lines += ["", "Sobol total index [1]"]
-            lines += _table(["output", *params], _index_rows(names, f["sobol_total"][()], ".3f"))
+        if "spearman" not in f:
+            return "\n".join(lines)
+        params = list(f["parameter"].asstr()[()])
+        names = list(f["output"].asstr()[()])
+        for j, point in enumerate(f["point"].asstr()[()]):
+            lines += ["", f"Spearman rank correlation [1] at {point} (rows: outputs, columns: "
+                      "parameters; -: output or parameter constant)"]
+            lines += _table(["output", *params],
+                            _index_rows(names, f["spearman"][j], "+.3f"))
+            if "sobol_total" in f:
+                lines += ["", f"Sobol total index [1] at {point}"]
+                lines += _table(["output", *params],
+                                _index_rows(names, f["sobol_total"][j], ".3f"))
     return "\n".join(lines)
 
 
@@ -115,14 +119,22 @@ def _percentile_table(f) -> list[str]:
     import h5py
 
     conv = f["converged"][()].astype(bool)
-    outs = [n for n, o in f.items() if isinstance(o, h5py.Dataset)
-            and int(o.attrs.get("study_output", 0)) == 1]
+    point = np.array(f["operating_point"].asstr()[()], dtype=object)
+    points = list(dict.fromkeys(point))
     rows = []
-    for n in outs:
-        y = f[n][()][conv]
-        y = y[np.isfinite(y)]
-        q = np.percentile(y, [5, 50, 95]) if y.size else [np.nan] * 3
-        rows.append([n, f[n].attrs["units"], *(f"{v:.5g}" for v in q), str(y.size)])
+    for n, o in f.items():
+        if not (isinstance(o, h5py.Dataset) and int(o.attrs.get("scalar_output", 0)) == 1):
+            continue
+        data = o[()].reshape(o.shape[0], -1)
+        labels = [""] if o.ndim == 1 else [f"[{x}]" for x in f[o.dims[1].keys()[0]].asstr()[()]]
+        for k, label in enumerate(labels):
+            for p in points:
+                y = data[conv & (point == p), k]
+                y = y[np.isfinite(y)]
+                q = np.percentile(y, [5, 50, 95]) if y.size else [np.nan] * 3
+                where = f" @{p}" if len(points) > 1 else ""
+                rows.append([n + label + where, o.attrs["units"], *(f"{v:.5g}" for v in q),
+                             str(y.size)])
     return _table(["output", "unit", "P5", "P50", "P95", "converged cases"], rows)
 
 

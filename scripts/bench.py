@@ -72,7 +72,7 @@ What is measured, and how (the choices this script makes):
   convergence with its own numerics, coupled and gas flow alone.
 * Store overhead: two small studies (``--study-samples`` samples and 16 times
   (gas) or twice (coupled) as many, of the same study files, their numerics
-  fixed to 2 cycles) run end to end by ringsim_ti.study.run_study into a
+  fixed to 2 cycles) run end to end by ringsim_ti.studies.run_study into a
   temporary HDF5 store; overhead = study wall time - wall time inside
   run_model (resolving the samples, writing chunks, summary), split into a
   fixed part and a part per case by the two sizes.
@@ -141,7 +141,7 @@ def study_cases(physics: str, B: int, cycles: int, pool: int, seed: int | None =
     """B cases: samples of the physics' tolerance study (pool distinct, repeated), fixed
     cycle count."""
     from ringsim_ti.case import resolve_cases
-    from ringsim_ti.study import load_study
+    from ringsim_ti.studies import load_study
 
     n = min(B, pool)
     study = load_study(PHYSICS[physics]["study"], samples=pool, seed=seed)
@@ -379,7 +379,7 @@ def warm_cycles(samples: int) -> dict | None:
     nominal_states = warm_start.nominal_states
     from ringsim_ti.case import resolve_cases
     from ringsim_ti.model import run_model
-    from ringsim_ti.study import load_study
+    from ringsim_ti.studies import load_study
 
     study = load_study(PHYSICS["coupled"]["study"])
     nominal = resolve_cases(study.base, only={POINT})
@@ -410,7 +410,7 @@ def store_overhead(physics: str, samples: int, factor: int) -> dict:
 def study_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
     """End-to-end run_study of `samples` samples (fixed cycles); overhead outside run_model."""
     import ringsim_ti.model as model
-    from ringsim_ti.study import load_study, run_study
+    from ringsim_ti.studies import load_study, run_study
 
     study = load_study(PHYSICS[physics]["study"], samples=samples)
     base_sets = study.sets_for

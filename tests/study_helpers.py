@@ -45,24 +45,29 @@ def study_file(tmp: Path, n_samples: int = 10, name: str = "study.toml") -> Path
 
 def study_process(path: Path, out: Path, *args: str, env: dict | None = None,
                   **popen) -> subprocess.Popen:
-    """``python -m ringsim_ti.study PATH -o OUT ARGS`` in the study's directory."""
+    """``python -m ringsim_ti.studies PATH -o OUT ARGS`` in the study's directory."""
     full_env = dict(os.environ, PYTHONPATH=str(ROOT), **(env or {}))
-    return subprocess.Popen([sys.executable, "-m", "ringsim_ti.study", str(path), "-o", str(out),
+    return subprocess.Popen([sys.executable, "-m", "ringsim_ti.studies", str(path), "-o", str(out),
                              *args], env=full_env, cwd=path.parent, **popen)
 
 
 def contents(path: Path) -> tuple[dict, dict]:
-    """Every dataset (values, dtype, attributes except dimension-scale bookkeeping)
-    and every root attribute except the creation time."""
+    """Every dataset, in groups too (values, dtype, attributes except dimension-scale
+    bookkeeping) and every root attribute except the creation time and command line
+    (the command names the output file)."""
     skip = {"DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME"}
     data = {}
     with h5py.File(path) as f:
-        for name, ds in f.items():
+        datasets = []
+        f.visititems(lambda n, o: datasets.append((n, o)) if isinstance(o, h5py.Dataset)
+                     else None)
+        for name, ds in datasets:
             value = ds.asstr()[()] if h5py.check_string_dtype(ds.dtype) else ds[()]
             attrs = {k: v for k, v in ds.attrs.items() if k not in skip}
             dims = [[s.name for s in d.values()] for d in ds.dims]
             data[name] = (np.asarray(value), str(ds.dtype), attrs, dims, ds.maxshape, ds.chunks)
-        root = {k: v for k, v in f.attrs.items() if k != "created"}
+        root = {k: v for k, v in f.attrs.items()
+                if k not in ("created", "history", "command_line")}
     return data, root
 
 
@@ -82,3 +87,10 @@ def assert_same(a: Path, b: Path) -> None:
         else:
             assert np.array_equal(va, vb), name
     assert {k: str(v) for k, v in ra.items()} == {k: str(v) for k, v in rb.items()}
+
+
+def sample_values(f) -> tuple[list[str], np.ndarray]:
+    """(parameter paths, (case, parameter) values) of a study store's named parameter
+    variables (an open h5py file)."""
+    params = list(f["parameter"].asstr()[()])
+    return params, np.stack([f[p][()] for p in params], axis=1)

@@ -65,8 +65,8 @@ def test_gas_flow_samples_are_independent_of_their_chunk(base):
     cases[5] = dataclasses.replace(cases[5], numerics=dataclasses.replace(
         cases[5].numerics, cycle_tolerance=1e-12, max_cycles=3))
     runs = {size: chunked(cases, size) for size in (64, 2, 1)}
-    assert "not periodic" in str(runs[1][5]["status"])
-    assert all(str(runs[1][k]["status"]) == "ok" for k in range(64) if k != 5)
+    assert "not periodic" in str(runs[1][5]["status_reason"])
+    assert all(str(runs[1][k]["status_reason"]) == "ok" for k in range(64) if k != 5)
     for size in (2, 1):
         for k in range(64):
             assert_same(runs[64][k], runs[size][k], f"gas sample {k}, chunk {size}")
@@ -85,8 +85,8 @@ def test_ring_pack_samples_are_independent_of_their_chunk(base):
     whole = chunked(cases, 64)
     pairs = chunked(cases[:6], 2)
     alone = {k: chunked([cases[k]], 1)[0] for k in (1, 2, 3, 63)}
-    assert "non-finite" in str(alone[2]["status"]), alone[2]["status"]
-    assert all("not periodic after 2 cycles" in str(whole[k]["status"])
+    assert "non-finite" in str(alone[2]["status_reason"]), alone[2]["status_reason"]
+    assert all("not periodic after 2 cycles" in str(whole[k]["status_reason"])
                for k in range(64) if k != 2)
     for k in range(6):
         assert_same(whole[k], pairs[k], f"coupled sample {k}, chunk 2")

@@ -153,11 +153,11 @@ def test_run_writes_store_that_xarray_opens(capsys, tmp_path):
     assert ds.sizes["case"] == 2 and ds.sizes["crank_angle"] == 720
     assert list(ds["volume"].values) == ["behind_CR", "second_land", "behind_SR"]
     for name in ("engine_speed", "load", "p_cyl", "p_interring", "mdot_blowby",
-                 "mdot_blowback", "blowby", "cycles", "converged", "status"):
+                 "mdot_blowback", "blowby", "cycles", "converged", "status", "piston_position"):
         assert "units" in ds[name].attrs, name
     assert ds["p_interring"].dims == ("case", "volume", "crank_angle")
     assert ds["blowby"].attrs["units"] == "l/min"
-    assert list(ds["status"].values) == ["ok", "ok"]
+    assert list(ds["status"].values) == [0, 0] and list(ds["status_reason"].values) == ["ok"] * 2
     assert "resolved_cases_toml" in ds.attrs and "[engine]" in ds.attrs["case_file_toml"]
     ds.close()
     with h5py.File(out, "r") as f:

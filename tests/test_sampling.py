@@ -1,4 +1,4 @@
-"""Sampling and sensitivity analysis of studies (ringsim_ti.study), against closed forms.
+"""Sampling and sensitivity analysis of studies (ringsim_ti.studies), against closed forms.
 
 Expected values are computed here from textbook formulas (truncated-normal and
 lognormal moments, Ishigami variances), never from the code under test."""
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from ringsim_ti.errors import InputError
-from ringsim_ti.study import parse_distribution, sample_table, sensitivity, unit_samples
+from ringsim_ti.studies import parse_distribution, sample_table, sensitivity, unit_samples
 
 N = 40000
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from study_helpers import assert_same, contents, study_file, study_process
-from ringsim_ti.study import load_study, main as study_main, run_study
+from ringsim_ti.studies import load_study, main as study_main, run_study
 
 N_SAMPLES, CHUNK = 7, 2
 CHUNK_ARGS = ("--chunk-samples", str(CHUNK), "--traces", "-q")
@@ -54,8 +54,8 @@ def finished_chunk_bytes(path: Path) -> dict:
     per-case dataset that lie in a chunk marked done, read from the file as bytes."""
     out = {}
     with h5py.File(path, "r") as f:
-        done = f["chunk_done"][()].astype(bool)
-        bounds = np.append(f["chunk_start"][()], f["case"].shape[0])
+        done = f["bookkeeping/chunk_done"][()].astype(bool)
+        bounds = np.append(f["bookkeeping/chunk_start"][()], f["case"].shape[0])
         names = [n for n, o in f.items() if isinstance(o, h5py.Dataset) and o.ndim
                  and (n == "case" or "case" in o.dims[0].keys())]
         spans = {n: [f[n].id.get_chunk_info(i) for i in range(f[n].id.get_num_chunks())]
@@ -73,10 +73,12 @@ def finished_chunk_bytes(path: Path) -> dict:
 def assert_done_rows_match(killed: Path, ref: Path) -> int:
     """The killed store's finished chunks hold the reference values; returns their count."""
     with h5py.File(killed, "r") as k, h5py.File(ref, "r") as r:
-        done = k["chunk_done"][()].astype(bool)
-        rows = np.repeat(done, np.diff(np.append(k["chunk_start"][()], k["case"].shape[0])))
+        done = k["bookkeeping/chunk_done"][()].astype(bool)
+        starts = k["bookkeeping/chunk_start"][()]
+        rows = np.repeat(done, np.diff(np.append(starts, k["case"].shape[0])))
         for name in r:
-            if name in k and r[name].ndim and r[name].shape[0] == rows.size and name != "chunk_done":
+            if isinstance(r[name], h5py.Dataset) and name in k and r[name].ndim \
+                    and r[name].shape[0] == rows.size:
                 if "case" in r[name].dims[0].keys():
                     a, b = k[name][()][rows], r[name][()][rows]
                     assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
@@ -155,9 +157,9 @@ def test_store_layout_tiles_the_study_chunks(study):
     path, ref = study
     data, root = contents(ref)
     per_case = [n for n, v in data.items() if v[3] and v[3][0] == ["/case"] or n == "case"]
-    assert {"blowby", "status", "sample_value", "p_interring", "case"} <= set(per_case)
+    assert {"blowby", "status", "rings.CR.end_gap", "p_interring", "case"} <= set(per_case)
     with h5py.File(ref, "r") as f:
-        bounds = np.append(f["chunk_start"][()], f["case"].shape[0])
+        bounds = np.append(f["bookkeeping/chunk_start"][()], f["case"].shape[0])
         assert list(bounds) == [0, 2, 4, 6, 7]
         for name in per_case:
             ds = f[name]
@@ -165,4 +167,4 @@ def test_store_layout_tiles_the_study_chunks(study):
             assert CHUNK % rows == 0 and ds.compression is None, name
             assert ds.id.get_num_chunks() == -(-N_SAMPLES // rows), name
             assert ds.maxshape[0] is None, name
-        assert len(set(f["chunk_sha256"][()])) == 4
+        assert len(set(f["bookkeeping/chunk_sha256"][()])) == 4

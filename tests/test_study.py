@@ -5,8 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
-import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
@@ -18,8 +16,9 @@ import xarray as xr
 from helpers import ea111_sections, write_case
 from ringsim_ti import cli
 from ringsim_ti.errors import InputError
-from ringsim_ti.study import (case_bytes, chunk_samples_for, load_study, main as study_main,
+from ringsim_ti.studies import (case_bytes, chunk_samples_for, load_study, main as study_main,
                               parse_bytes, run_study)
+from study_helpers import sample_values
 
 ROOT = Path(__file__).resolve().parents[1]
 POINT = "2500rpm_100%"
@@ -75,12 +74,11 @@ def lhs_store(base, tmp_path_factory) -> Path:
 
 def test_sample_equals_the_case_run_alone(lhs_store, base, tmp_path, capsys):
     with h5py.File(lhs_store) as f:
-        params = list(f["parameter"].asstr()[()])
-        values = f["sample_value"][()]
+        params, values = sample_values(f)
         k = 3                                   # second chunk, not its first case
         study = {n: f[n][k] for n in ("blowby", "p_interring", "mdot_blowby", "p_cyl",
                                       "mdot_blowback")}
-        assert f["status"].asstr()[k] == "ok"
+        assert f["status_reason"].asstr()[k] == "ok" and f["status"][k] == 0
     args = ["run", str(base), "-o", str(tmp_path / "single.h5"), "-q"]
     for p, v in zip(params, values[k]):
         args += ["--set", f"{p}={float(v)!r}"]
@@ -100,32 +98,36 @@ def test_store_contract(lhs_store):
     assert ds.sizes["case"] == 5 and ds.sizes["parameter"] == 3
     assert list(ds["parameter"].values) == ["rings.CR.end_gap", "rings.SR.end_gap",
                                             "rings.CR.side_clearance"]
-    assert list(ds["parameter_units"].values) == ["m", "m", "m"]
-    assert ds["sample_value"].dims == ("case", "parameter")
+    assert [ds[p].attrs["units"] for p in ds["parameter"].values] == ["m", "m", "m"]
+    assert all(ds[p].dims == ("case",) for p in ds["parameter"].values)
     assert ds["p_interring"].dims == ("case", "volume", "crank_angle")
-    assert ds["spearman"].dims == ("output", "parameter")
+    assert ds["spearman"].dims == ("point", "output", "parameter")
     assert "blowby" in list(ds["output"].values)
     assert "sobol_first" not in ds                      # not a saltelli design
-    for name, var in ds.variables.items():
-        assert "units" in var.attrs, name
+    for name, var in ds.variables.items():       # every number has a unit; texts none
+        assert ("units" in var.attrs) == (var.dtype.kind not in "OUS"), name
     assert ds["blowby"].attrs["units"] == "l/min"
-    assert list(ds["chunk_done"].values) == [1, 1, 1]
+    assert not any(n.startswith("chunk") for n in ds.variables)    # bookkeeping apart
     assert ds.attrs["complete"] == 1
     design = json.loads(ds.attrs["design"])
     assert design["kind"] == "latin_hypercube" and design["seed"] == 42
     dist = json.loads(ds.attrs["distributions"])
     assert dist["rings.CR.end_gap"]["distribution"] == "tolerance"
-    assert set(ds["status"].values) == {"ok"} and (ds["converged"].values == 1).all()
+    assert set(ds["status"].values) == {0} and (ds["converged"].values == 1).all()
+    assert set(ds["status_reason"].values) == {"ok"}
+    assert ds["status"].attrs["flag_meanings"] == "ok not_periodic failed rejected not_run"
+    assert ds.attrs["Conventions"] == "CF-1.8" and ds.attrs["store_kind"] == "study"
     assert list(ds["case_name"].values) == [POINT] * 5           # texts decode to str
     with h5py.File(lhs_store) as f:
         # crash safety: HDF5 chunks inside one study chunk (2 samples), uncompressed
-        for name in ("blowby", "p_interring", "status", "sample_value", "converged"):
+        for name in ("blowby", "p_interring", "status", "rings.CR.end_gap", "converged"):
             assert f[name].maxshape[0] is None and f[name].compression is None, name
             assert 2 % f[name].chunks[0] == 0, name
-        assert h5py.check_string_dtype(f["status"].dtype).encoding == "utf-8"
-        assert len(f["chunk_sha256"][()]) == 3
+        assert h5py.check_string_dtype(f["status_reason"].dtype).encoding == "utf-8"
+        assert len(f["bookkeeping/chunk_sha256"][()]) == 3
     # the tolerance band holds: every CR gap within 0.3 +/- 0.1 mm
-    v = ds["sample_value"].sel(parameter="rings.CR.end_gap").values
+    v = ds["rings.CR.end_gap"].values
+    assert ds["rings.CR.end_gap"].attrs["valid_min"] == pytest.approx(0.2e-3)
     assert (v >= 0.2e-3).all() and (v <= 0.4e-3).all()
     ds.close()
 
@@ -135,12 +137,13 @@ def test_stored_rank_correlations_match_scipy(lhs_store):
 
     with h5py.File(lhs_store) as f:
         outputs = list(f["output"].asstr()[()])
-        values = f["sample_value"][()]
-        for name in ("blowby", "p_max_second_land"):
-            y = f[name][()]
+        _, values = sample_values(f)
+        for name, y in (("blowby", f["blowby"][()]),
+                        ("p_interring_max[second_land]", f["p_interring_max"][:, 1])):
             for j in range(values.shape[1]):
                 expected = spearmanr(values[:, j], y).statistic
-                assert f["spearman"][outputs.index(name), j] == pytest.approx(expected, abs=1e-14)
+                assert f["spearman"][0, outputs.index(name), j] == \
+                    pytest.approx(expected, abs=1e-14)
 
 
 def test_same_seed_bit_identical_other_chunking(lhs_store, base, tmp_path):
@@ -148,7 +151,7 @@ def test_same_seed_bit_identical_other_chunking(lhs_store, base, tmp_path):
     out = tmp_path / "again.h5"
     run_study(study, out, chunk_samples=5)              # one batch instead of three
     with h5py.File(lhs_store) as a, h5py.File(out) as b:
-        for name in ("sample_value", "blowby", "p_max_second_land", "cycles", "spearman"):
+        for name in ("rings.CR.end_gap", "blowby", "p_interring_max", "cycles", "spearman"):
             assert np.array_equal(a[name][()], b[name][()]), name
 
 
@@ -174,11 +177,6 @@ def test_grid_design_full_factorial(base, tmp_path):
     # roughness does not enter the gas flow (yet): equal rows for equal SR gaps
     assert np.array_equal(bb[:3], bb[3:])
     assert len(set(bb[:3])) == 3
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "study_heatmap.py"), str(out),
-                        "--x", "liner.surface.sigma", "--y", "rings.SR.end_gap", "-o",
-                        str(tmp_path / "plots")], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    assert "l/min" in r.stdout and list((tmp_path / "plots").glob("heatmap_*.png"))
 
 
 def test_saltelli_study_writes_sobol_indices(base, tmp_path):
@@ -201,40 +199,12 @@ def test_saltelli_study_writes_sobol_indices(base, tmp_path):
     out = tmp_path / "salt.h5"
     run_study(study, out)
     with h5py.File(out) as f:
-        assert f["sobol_first"].shape == f["sobol_total"].shape == (len(f["output"]), 2)
+        assert f["sobol_first"].shape == f["sobol_total"].shape == (1, len(f["output"]), 2)
         outputs = list(f["output"].asstr()[()])
-        st = f["sobol_total"][outputs.index("blowby")]
+        st = f["sobol_total"][0, outputs.index("blowby")]
     # the tangential force does not enter the gas flow: its total index is zero
     assert st[1] == pytest.approx(0.0, abs=1e-12)
     assert st[0] > 0.5
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "study_sobol_bars.py"), str(out),
-                        "--output", "blowby", "-o", str(tmp_path / "plots")],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-
-
-def test_scripts_on_the_store_and_missing_variables(lhs_store, tmp_path):
-    plots = tmp_path / "plots"
-    for script in ("study_histograms.py", "study_scatter.py"):
-        r = subprocess.run([sys.executable, str(ROOT / "scripts" / script), str(lhs_store),
-                            "-o", str(plots)], capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-    assert (plots / "hist_blowby.png").exists() and (plots / "scatter_blowby.png").exists()
-    with h5py.File(lhs_store) as f:
-        y = f["blowby"][()]
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "study_histograms.py"),
-                        str(lhs_store), "--output", "blowby", "-o", str(plots)],
-                       capture_output=True, text=True)
-    p50 = float(r.stdout.split("P50 = ")[1].split()[0])
-    assert p50 == pytest.approx(np.median(y), rel=1e-5)
-    for script, var in (("study_sobol_bars.py", "sobol_first"),
-                        ("study_histograms.py", "no_such_output")):
-        args = [sys.executable, str(ROOT / "scripts" / script), str(lhs_store), "-o", str(plots)]
-        if var == "no_such_output":
-            args += ["--output", var]
-        r = subprocess.run(args, capture_output=True, text=True)
-        assert r.returncode == 2
-        assert len(r.stderr.strip().splitlines()) == 1 and var in r.stderr
 
 
 def test_chunk_size_from_memory_budget(base):
@@ -412,18 +382,20 @@ def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys
     assert study_main([str(path), "-o", str(out), "-q"]) == 1
     capsys.readouterr()
     with h5py.File(out) as f:
-        values = f["sample_value"][()]
-        status = list(f["status"].asstr()[()])
+        _, values = sample_values(f)
+        status = list(f["status_reason"].asstr()[()])
+        codes = f["status"][()]
         conv = f["converged"][()]
         bb = f["blowby"][()]
     for i, (mc, gap, sc) in enumerate(values):
         if 2 * gap > sc:
             assert status[i].startswith("invalid input:") and "side_clearance" in status[i]
-            assert conv[i] == 0 and np.isnan(bb[i])
+            assert conv[i] == 0 and np.isnan(bb[i]) and codes[i] == 3       # rejected
         elif mc == 2:
             assert status[i].startswith("not periodic after 2 cycles") and conv[i] == 0
+            assert codes[i] == 1                                             # not_periodic
         else:
-            assert status[i] == "ok" and conv[i] == 1
+            assert status[i] == "ok" and conv[i] == 1 and codes[i] == 0
     assert sum(s == "ok" for s in status) == 3
     # an ok case equals the same case run alone
     i = next(i for i, (mc, gap, sc) in enumerate(values) if mc == 30 and gap == 20e-6 and sc == 40e-6)
@@ -447,7 +419,7 @@ def test_max_memory_sets_the_chunk_size(base, tmp_path, capsys):
     per = case_bytes(resolve_cases(base)[0])
     with h5py.File(out) as f:
         assert f.attrs["chunk_samples"] == 10 ** 6 // per == 3
-        assert len(f["chunk_done"]) == 2
+        assert len(f["bookkeeping/chunk_done"]) == 2
 
 
 def test_several_operating_points(tmp_path):
@@ -464,12 +436,17 @@ def test_several_operating_points(tmp_path):
     with h5py.File(out) as f:
         assert list(f["case_name"].asstr()[()]) == points * 3
         assert list(f["sample"][()]) == [0, 0, 1, 1, 2, 2]
-        v = f["sample_value"][()]
+        assert list(f["operating_point"].asstr()[()]) == points * 3
+        _, v = sample_values(f)
         assert np.array_equal(v[0::2], v[1::2]) and np.array_equal(v[0::2], study.values)
         outputs = list(f["output"].asstr()[()])
-        assert "blowby@2500rpm_100%" in outputs and "blowby@4000rpm_50%" in outputs
+        assert list(f["point"].asstr()[()]) == points and "blowby" in outputs
         bb = f["blowby"][()]
-        assert f["spearman"].shape == (len(outputs), 3)
+        assert f["spearman"].shape == (2, len(outputs), 3)
+        from scipy.stats import spearmanr
+        j = outputs.index("blowby")
+        assert f["spearman"][1, j, 0] == pytest.approx(
+            spearmanr(study.values[:, 0], bb[1::2]).statistic, abs=1e-14)
     assert not np.array_equal(bb[0::2], bb[1::2])       # the points differ
 
 

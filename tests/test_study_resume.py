@@ -22,7 +22,7 @@ import xarray as xr
 import ringsim_ti
 from ringsim_ti import case as case_module
 from ringsim_ti.errors import InputError
-from ringsim_ti.study import load_study, main as study_main, run_study
+from ringsim_ti.studies import load_study, main as study_main, run_study
 from study_helpers import assert_same, study_file, study_process
 
 N_SAMPLES, CHUNK = 10, 2          # 5 chunks of 2 samples
@@ -49,24 +49,24 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
 
     # the killed store is readable and holds every finished chunk
     with h5py.File(killed) as f:
-        done = f["chunk_done"][()]
+        done = f["bookkeeping/chunk_done"][()]
         assert done[0] == 1 and 1 <= done.sum() < 5 and f.attrs["complete"] == 0
         n_done = int(done.sum())
         rows = slice(0, CHUNK * n_done)
         assert np.isfinite(f["blowby"][rows]).all()
         assert (f["converged"][rows] == 1).all()
-        assert list(f["status"].asstr()[rows]) == ["ok"] * (CHUNK * n_done)
+        assert list(f["status_reason"].asstr()[rows]) == ["ok"] * (CHUNK * n_done)
         assert np.isfinite(f["p_interring"][rows]).all()
         assert "spearman" not in f
         finished_blowby = f["blowby"][rows].copy()
     with xr.open_dataset(killed, engine="h5netcdf") as ds:
         assert ds.sizes["case"] == N_SAMPLES
-        assert list(ds["status"].values[rows]) == ["ok"] * (CHUNK * n_done)
+        assert list(ds["status"].values[rows]) == [0] * (CHUNK * n_done)
 
     # resume (flags taken from the store), then the uninterrupted reference
     assert study_main([str(path), "-o", str(killed), "--resume", "-q"]) == 0
     with h5py.File(killed) as f:
-        assert f["chunk_done"][()].sum() == 5 and f.attrs["complete"] == 1
+        assert f["bookkeeping/chunk_done"][()].sum() == 5 and f.attrs["complete"] == 1
         assert np.array_equal(f["blowby"][rows], finished_blowby)   # not recomputed away
     assert not (tmp_path / "killed.h5.lock").exists()
     ref = tmp_path / "ref.h5"
@@ -200,11 +200,12 @@ def test_files_that_are_no_resumable_store(finished, tmp_path, capsys):
     good = store.read_bytes()
     cases = [(b"not hdf5 at all", "not an HDF5 file"),
              (good[:2048], "the HDF5 file is unreadable"),    # killed before its first flush
-             (None, "written by an older ringsim")]
+             (None, "a study store of another schema (store_version 2")]
     for content, words in cases:
         if content is None:
             with h5py.File(store, "w") as f:
-                f.attrs["study_format"] = "ringsim-ti study store 1"
+                f.attrs["store_kind"] = "study"
+                f.attrs["store_version"] = 2
                 f["chunk_done"] = np.ones(2, np.int8)
         else:
             store.write_bytes(content)
@@ -214,7 +215,7 @@ def test_files_that_are_no_resumable_store(finished, tmp_path, capsys):
     assert study_main([str(d / "study.toml"), "-o", str(store), "--force", "-q"]) == 0
     capsys.readouterr()
     with h5py.File(store) as f:
-        assert f.attrs["complete"] == 1 and f["chunk_done"][()].all()
+        assert f.attrs["complete"] == 1 and f["bookkeeping/chunk_done"][()].all()
 
 
 def test_output_options(finished, tmp_path, capsys):

@@ -26,7 +26,7 @@ import pytest
 
 from ringsim_ti.case import resolve_cases
 from ringsim_ti.model import run_model
-from ringsim_ti.study import load_study, run_study
+from ringsim_ti.studies import load_study, run_study
 from ringsim_ti.warm_start import nominal_states
 
 from helpers import ROOT
@@ -151,7 +151,7 @@ def test_study_records_warm_start_and_is_chunk_independent(tmp_path):
         assert a.attrs["warm_start"] == b.attrs["warm_start"]
         assert json.loads(a.attrs["design"])["warm_start"] is True
         assert list(a["warm_started"][()]) == [1, 1]
-        for name in ("fmep", "fmep_ct_CR", "moft_min_CR", "blowby", "loc_total", "cycles"):
+        for name in ("fmep", "fmep_ct", "fmep_pack", "moft_min", "blowby", "loc_total", "cycles"):
             assert np.array_equal(a[name][()], b[name][()]), name
     # --resume recomputes the nominal start: the same, so the finished store is kept
     assert run_study(study, tmp_path / "one.h5", resume=True).chunks_run == 0

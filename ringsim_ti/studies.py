@@ -25,7 +25,7 @@ A ``grid`` design takes per parameter either ``values = [...]`` or
 parameter or ``[design] levels``); it is the full factorial, first parameter
 slowest.
 
-This module is the entry point (``python -m ringsim_ti.study``, same as
+This module is the entry point (``python -m ringsim_ti.studies``, same as
 ``ringsim study``) and re-exports the study API from the modules that do the work:
 
 | module          | responsible for                                                  |
@@ -49,12 +49,12 @@ from .study_file import Parameter, Study, load_study
 from .study_memory import (case_bytes, check_design_fits, chunk_samples_for, default_max_memory,
                            parse_bytes, study_bytes)
 from .study_runner import StudyOutcome, run_study
-from .study_summary import (output_names, sensitivity, sensitivity_tables, sobol_indices,
+from .study_summary import (sensitivity, sensitivity_tables, sobol_indices,
                             spearman, summary)
 
 __all__ = ["DESIGNS", "DISTRIBUTIONS", "Distribution", "Parameter", "Study", "StudyOutcome",
            "add_study_parser", "case_bytes", "check_design_fits", "chunk_samples_for",
-           "default_max_memory", "design_rows", "load_study", "main", "output_names",
+           "default_max_memory", "design_rows", "load_study", "main",
            "parse_bytes", "parse_distribution", "run_study", "run_study_cli", "sample_table",
            "sensitivity", "sensitivity_tables", "sobol_indices", "spearman", "study_bytes",
            "summary", "unit_samples"]

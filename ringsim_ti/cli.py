@@ -153,15 +153,6 @@ def cmd_run(args) -> int:
     return 0 if n_bad == 0 else 1
 
 
-def cmd_plot(args) -> int:
-    from .plots import plot_store
-
-    files = plot_store(args.store, args.output)
-    for f in files:
-        print(f)
-    return 0
-
-
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="ringsim", description="ringsim-ti: piston-ring-pack "
                                  "simulator (blow-by, friction, oil consumption)")
@@ -187,14 +178,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_force_arg(p)
     p.set_defaults(func=cmd_check)
 
-    p = sub.add_parser("plot", help="write PNG plots of a result store")
-    p.add_argument("store", type=Path, help="result store (HDF5) written by ringsim run")
-    p.add_argument("-o", "--output", type=Path, default=Path("plots"), help="output directory")
-    p.set_defaults(func=cmd_plot)
-
     from .film import add_film_parser
+    from .plots import add_plot_parser
     from .study_cli import add_study_parser    # not .study: that imports every study module
 
+    add_plot_parser(sub)
     add_film_parser(sub)
     add_study_parser(sub)
     return ap

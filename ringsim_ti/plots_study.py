@@ -1,0 +1,1 @@
+def plot_study(*a): pass

@@ -43,7 +43,7 @@ def plot_store(store, outdir, fmt: str = "png", compare=None, measured=None) -> 
             if compare is not None:
                 raise InputError(str(store), "--compare", str(compare), "compares two run "
                                  "stores; this is a study store", "a run store")
-            plots_study.plot_study(ds, out)
+            plots_study.plot_study(ds, out, str(store))
             return out
         meas = find_measured(ds, Path(store), measured)
         plots_run.pressures_flows(ds, out)
@@ -57,7 +57,8 @@ def plot_store(store, outdir, fmt: str = "png", compare=None, measured=None) -> 
                 if other_kind != "run":
                     raise InputError(str(compare), "--compare", str(compare), "is a study "
                                      "store", "a run store")
-                plots_compare.compare(ds, other, out, Path(store).stem, Path(compare).stem)
+                plots_compare.compare(ds, other, out, f"{Path(store).stem} (baseline)",
+                                      f"{Path(compare).stem} (variant)")
     return out
 
 

@@ -27,10 +27,10 @@ CRANK_LABEL = "crank angle [deg] (firing TDC at 360)"
 
 # (SI unit, display unit, factor, smallest magnitude shown in it), largest first
 _UNITS = {
-    "m": (("m", 1.0, 1.0), ("mm", 1e3, 1e-3), ("um", 1e6, 1e-6), ("nm", 1e9, 0.0)),
+    "m": (("m", 1.0, 0.1), ("mm", 1e3, 1e-4), ("um", 1e6, 1e-7), ("nm", 1e9, 0.0)),
     "Pa": (("bar", 1e-5, 1e5), ("kPa", 1e-3, 1e3), ("Pa", 1.0, 0.0)),
     "N": (("kN", 1e-3, 1e3), ("N", 1.0, 1.0), ("mN", 1e3, 0.0)),
-    "kg/s": (("kg/s", 1.0, 1.0), ("g/s", 1e3, 1e-3), ("mg/s", 1e6, 0.0)),
+    "kg/s": (("kg/s", 1.0, 0.1), ("g/s", 1e3, 1e-4), ("mg/s", 1e6, 0.0)),
     "m^3": (("cm^3", 1e6, 1e-6), ("mm^3", 1e9, 0.0)),
     "1/m^2": (("1/mm^2", 1e-6, 1e6), ("1/m^2", 1.0, 0.0)),
 }
@@ -48,9 +48,10 @@ def shade(colour: str, lighter: float) -> tuple:
 
 
 def display_unit(unit: str, values) -> tuple[float, str]:
-    """(factor, display unit) for SI ``unit`` so that the largest finite |value| x factor
-    is at least 1 in the display unit (m -> mm, um; Pa -> kPa, bar; ...); unknown units
-    are shown unchanged (factor 1)."""
+    """(factor, display unit) for SI ``unit``: the largest unit in which the largest finite
+    |value| reads at least 0.1 for lengths and mass flows (0.3e-3 m -> 0.3 mm, 0.6e-6 m ->
+    0.6 um) and at least 1 otherwise (65e3 Pa -> 65 kPa, 2.5e5 Pa -> 2.5 bar, 0.5 N ->
+    500 mN); unknown units are shown unchanged (factor 1)."""
     v = np.abs(np.asarray(values, dtype=float))
     v = v[np.isfinite(v) & (v > 0)]
     table = _UNITS.get(unit)
@@ -64,7 +65,9 @@ def display_unit(unit: str, values) -> tuple[float, str]:
 
 
 def safe_name(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", str(text)).strip("_")
+    """``text`` as a file name: runs of other characters than letters, digits, . and -
+    become one underscore."""
+    return re.sub(r"[^A-Za-z0-9.-]+", "_", str(text)).strip("_")
 
 
 def figure(width: float, height: float) -> Figure:

@@ -4,7 +4,7 @@ plot tests: physically plausible shapes and magnitudes, not model results.
 ``write_run_store``: 4 operating points (2500/3500/5000 rpm at full load, 3500 rpm at
 half load), 3 rings, 720 crank angles; ``ring_pack=False`` gives a gas-flow-only store.
 ``write_study_store``: 2 operating points, 3 parameters, 16 samples; design
-"saltelli", "latin_hypercube" or "grid" (4 x 4 over the first two parameters).
+"saltelli", "latin_hypercube" or "grid" (full factorial 4 x 2 x 2).
 """
 from __future__ import annotations
 
@@ -180,11 +180,10 @@ def write_run_store(path: Path, ring_pack: bool = True, scale: float = 1.0,
 
 
 def _design(kind: str, n: int, rng) -> np.ndarray:
-    """(n, 3) unit-cube samples: grid 4 x 4 over the first two (third random)."""
+    """(n, 3) unit-cube samples; "grid": the full factorial 4 x 2 x 2 (n ignored)."""
     if kind == "grid":
-        g = np.linspace(0, 1, 4)
-        a, b = np.meshgrid(g, g, indexing="ij")
-        return np.column_stack([a.ravel(), b.ravel(), np.full(a.size, 0.5)])
+        axes = np.meshgrid(np.linspace(0, 1, 4), [0.0, 1.0], [0.0, 1.0], indexing="ij")
+        return np.column_stack([a.ravel() for a in axes])
     return rng.random((n, 3))
 
 

@@ -64,7 +64,7 @@ def open_plot_store(path):
     path = Path(path)
     _check_hdf5(path)
     try:
-        ds = xr.open_dataset(path, engine="h5netcdf")
+        ds = xr.open_dataset(path, engine="h5netcdf", phony_dims="sort")
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputError(str(path), "", str(path), f"not readable as a netCDF-style store "
                          f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})",

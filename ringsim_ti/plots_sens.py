@@ -33,12 +33,13 @@ def _table_points(view) -> list[str]:
     return list(strings(view.ds, "point")) if "point" in view.ds.variables else view.points[:1]
 
 
-def sobol_bars(view, out, labels=None) -> None:
+def sobol_bars(view, out, labels=None, strict: bool = False) -> None:
     """One figure per output: S1 and ST per parameter with their confidence intervals,
-    a panel per operating point; a caution on the figure when N < SMALL_N."""
+    a panel per operating point; a caution on the figure when N < SMALL_N. ``strict``:
+    a store without Sobol tables is an InputError (else the plot is skipped)."""
     tabs = _sobol_tables(view)
     if tabs is None:
-        if labels:
+        if strict:
             raise InputError(view.path, "sobol_first", "<missing>", "not in the store: Sobol "
                              "indices are written for a saltelli design", "a saltelli study")
         out.skip("sobol_*", f"no Sobol indices in the store (design {view.kind or 'unknown'}; "

@@ -1,6 +1,6 @@
 """Validate computed blow-by against the measured blow-by of thesis Table 5.
 
-Runs the EA111 engine map (the 50/75/100 % load points: 18 cases in one
+The measurement is read from cases/ea111/measured_blowby.csv. Runs the EA111 engine map (the 50/75/100 % load points: 18 cases in one
 batch) and prints, per point, measured vs computed blow-by [l/min], then per
 load the mean absolute error and a paired two-tailed t-test (scipy), as the
 thesis does in ch. 6.2 (alpha = 0.05, 5 degrees of freedom, t_crit = 2.571).
@@ -27,15 +27,20 @@ sys.path.insert(0, str(ROOT))
 
 from ringsim_ti.case import resolve_cases  # noqa: E402
 from ringsim_ti.model import run_model  # noqa: E402
+from ringsim_ti.plots_measured import read_measured  # noqa: E402
 
-SPEEDS = [2500, 3000, 3500, 4000, 4500, 5000]
-# Thesis Table 5, measured blow-by [l/min]; meter accuracy +/- 2.25 l/min.
-MEASURED = {
-    0.50: [4.414, 3.918, 2.583, 2.729, 3.207, 2.106],
-    0.75: [8.089, 6.241, 6.102, 5.993, 5.256, 3.484],
-    1.00: [12.204, 9.763, 10.548, 10.166, 8.287, 5.593],
-}
-METER_ACCURACY = 2.25   # l/min
+MEASURED_CSV = ROOT / "cases" / "ea111" / "measured_blowby.csv"   # thesis Table 5
+
+
+def measured_table(path: Path = MEASURED_CSV) -> tuple[list[int], dict, float]:
+    """(speeds [rpm], {load [1]: blow-by [l/min] per speed}, meter accuracy [l/min])."""
+    m = read_measured(path)
+    speeds = sorted({int(v) for v in m.speed})
+    table = {float(ld): [float(m.blowby[i]) for i in m.at_load(ld)] for ld in np.unique(m.load)}
+    return speeds, table, float(np.nanmax(m.accuracy))
+
+
+SPEEDS, MEASURED, METER_ACCURACY = measured_table()
 T_CRIT = stats.t.ppf(1 - 0.05 / 2, df=5)
 EXTRA_SETS: list[str] = []
 

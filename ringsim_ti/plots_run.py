@@ -14,12 +14,13 @@ OVERLAY_MAX = 4        # speeds drawn in one overlay figure
 
 
 def _pressures(ax, ds, i) -> None:
-    """Interring volumes first, the cylinder last on top (black, thicker), log axis [bar]."""
+    """The cylinder as a wide grey band, the interring volumes as thin lines above it,
+    log axis [bar]."""
     phi = ds["crank_angle"].values
-    for v, name in enumerate(strings(ds, "volume")):
-        ax.plot(phi, ds["p_interring"].values[i, v] / 1e5, lw=1.0,
-                    color=VOLUME_COLOURS[v % len(VOLUME_COLOURS)], label=name)
     ax.plot(phi, ds["p_cyl"].values[i] / 1e5, label="cylinder", **CYLINDER)
+    for v, name in enumerate(strings(ds, "volume")):
+        ax.plot(phi, ds["p_interring"].values[i, v] / 1e5, lw=1.2, zorder=3,
+                color=VOLUME_COLOURS[v % len(VOLUME_COLOURS)], label=name)
     ax.set_ylabel("pressure [bar] (absolute)")
     plain_log(ax)
     side_legend(ax)

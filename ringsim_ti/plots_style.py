@@ -18,7 +18,9 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator, MultipleLocator
 DPI = 110
 RING_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 VOLUME_COLOURS = ("#17becf", "#bcbd22", "#e377c2", "#7f7f7f", "#8c564b", "#aec7e8")
-CYLINDER = dict(color="black", lw=1.8, zorder=10)       # drawn last, above the volumes
+# the cylinder as a wide grey band under the volumes: behind_CR follows it for most of
+# the cycle, and a thin line on a wide band shows both (either line on top hid the other)
+CYLINDER = dict(color="0.45", lw=5.0, alpha=0.45, zorder=1, solid_capstyle="butt")
 SOURCE_COLOURS = {"evaporation": "#2ca02c", "blow-back": "#1f77b4", "throw-off": "#d62728",
                   "top land": "#ff7f0e"}
 PACK = dict(color="black", lw=1.3)

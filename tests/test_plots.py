@@ -123,7 +123,7 @@ def test_gas_flow_store_skips_ring_pack_plots_and_says_why(capsys, tmp_path):
         assert len(line) == 1 and "not in the store" in line[0], (plot, err)
 
 
-def test_cylinder_trace_is_drawn_last_and_on_top(tmp_path):
+def test_cylinder_band_lies_under_the_thin_volume_lines(tmp_path):
     from ringsim_ti.plots_run import _pressures
     from ringsim_ti.plots_style import figure
 
@@ -131,9 +131,11 @@ def test_cylinder_trace_is_drawn_last_and_on_top(tmp_path):
     with xr.open_dataset(store, engine="h5netcdf") as ds:
         ax = figure(4, 3).subplots()
         _pressures(ax, ds, 0)
-    lines = ax.get_lines()
-    assert lines[-1].get_label() == "cylinder" and ax.get_yscale() == "log"
-    assert lines[-1].get_zorder() > max(ln.get_zorder() for ln in lines[:-1])
+    cyl, *volumes = ax.get_lines()
+    assert cyl.get_label() == "cylinder" and ax.get_yscale() == "log" and volumes
+    # both visible where behind_CR equals the cylinder: a wide band under thin lines
+    assert cyl.get_zorder() < min(ln.get_zorder() for ln in volumes)
+    assert cyl.get_linewidth() >= 3 * max(ln.get_linewidth() for ln in volumes)
 
 
 def test_plots_accept_the_multiindex_view(tmp_path):

@@ -140,7 +140,7 @@ def run(cmd: list[str], cwd: Path) -> subprocess.CompletedProcess:
 def only_cycle_limit_failures(store: Path) -> str | None:
     """None if every failed case of a result store failed at the appended cycle limit."""
     with h5py.File(store, "r") as f:
-        status = f["status"].asstr()[()]
+        status = f["status_reason"].asstr()[()]
         bad = [s for s, ok in zip(status, f["converged"][()]) if not ok
                and not s.startswith(f"not periodic after {CYCLE_LIMIT} cycles")]
     return None if not bad else f"cases failed for other reasons than the cycle limit: {bad[:3]}"

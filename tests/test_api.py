@@ -129,6 +129,10 @@ def test_raw_file_decodes_coordinates_and_keeps_bookkeeping_out(tmp_path):
     first = ds.sel(sample=0)
     assert list(first["operating_point"].values) == list(run["case_name"].values)
     np.testing.assert_array_equal(first["blowby"].values, run["blowby"].values)
+    # ringsim plot reads the real study store (its tests use synthetic ones)
+    assert main(["plot", str(tmp_path / "s.h5"), "-o", str(tmp_path / "plots")]) == 0
+    for name in ("hist_blowby.png", "scatter_blowby.png", "hist_parameters.png"):
+        assert (tmp_path / "plots" / name).stat().st_size > 5000, name
 
 
 def test_open_store_refuses_other_versions_and_foreign_files(tmp_path, two_points):

@@ -11,9 +11,8 @@ What is measured, and how (the choices this script makes):
 
 * Cases. A batch of B cases is the EA111 2500rpm_100% point perturbed like a
   real tolerance study: the samples of the study file's own design and
-  parameters (gas flow: cases/ea111/tolerance_study.toml on engine_map.toml;
-  coupled ring pack: cases/ea111/ring_pack_tolerance_study.toml on
-  full_load_ring_pack_5W40.toml), ``--pool`` distinct samples (default 256, the
+  parameters (cases/ea111/tolerance_study.toml on engine_map.toml; the gas
+  flow with --set numerics.physics=gas_flow), ``--pool`` distinct samples (default 256, the
   same pool for every B: the B = 1 case is sample 0 of it), repeated
   cyclically beyond that. Every case runs a FIXED number of cycles
   (numerics.max_cycles = min_cycles = n, cycle_tolerance = 1e-12), so the work
@@ -120,9 +119,11 @@ sys.path.insert(0, str(ROOT))
 EA111 = ROOT / "cases" / "ea111"
 POINT = "2500rpm_100%"
 PHYSICS = {
-    "gas": {"study": EA111 / "tolerance_study.toml", "case": EA111 / "engine_map.toml"},
-    "coupled": {"study": EA111 / "ring_pack_tolerance_study.toml",
-                "case": EA111 / "full_load_ring_pack_5W40.toml"},
+    # the map and the study run the coupled pack; the gas benchmark selects the gas flow
+    "gas": {"study": EA111 / "tolerance_study.toml", "case": EA111 / "engine_map.toml",
+            "sets": ["numerics.physics=gas_flow"]},
+    "coupled": {"study": EA111 / "tolerance_study.toml",
+                "case": EA111 / "full_load_ring_pack_5W40.toml", "sets": []},
 }
 RESULT_TAG = "BENCH_RESULT "
 
@@ -147,7 +148,8 @@ def study_cases(physics: str, B: int, cycles: int, pool: int, seed: int | None =
     study = load_study(PHYSICS[physics]["study"], samples=pool, seed=seed)
     distinct = []
     for i in range(n):
-        distinct += resolve_cases(study.base, study.sets_for(i) + fixed_cycles(cycles),
+        distinct += resolve_cases(study.base, study.sets_for(i) + PHYSICS[physics]["sets"]
+                                  + fixed_cycles(cycles),
                                   only={POINT})
     return [distinct[i % n] for i in range(B)]
 
@@ -358,7 +360,8 @@ def convergence_cycles(physics: str) -> dict:
     from ringsim_ti.case import resolve_cases
     from ringsim_ti.model import run_model
 
-    cases = resolve_cases(PHYSICS[physics]["case"], only={POINT})   # its own numerics
+    cases = resolve_cases(PHYSICS[physics]["case"], PHYSICS[physics]["sets"],
+                          only={POINT})   # its own numerics
     t0 = time.perf_counter()
     res = run_model(cases)
     return {"cycles": int(res.cycles[0]), "converged": bool(res.converged[0]),
@@ -414,7 +417,7 @@ def study_overhead(physics: str, samples: int, cycles: int = 2) -> dict:
 
     study = load_study(PHYSICS[physics]["study"], samples=samples)
     base_sets = study.sets_for
-    study.sets_for = lambda i: base_sets(i) + fixed_cycles(cycles)
+    study.sets_for = lambda i: base_sets(i) + PHYSICS[physics]["sets"] + fixed_cycles(cycles)
     real = model.run_model
     inside = [0.0]
 

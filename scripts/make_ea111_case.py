@@ -59,8 +59,8 @@ def liner_temperatures(speed: float, load: float) -> list[float]:
 LINER_POSITIONS = [0.0, 0.02, 0.04, 0.06, 0.08, 0.10]
 
 
-def case_text(seal_gap: float, oil: str = "5W40", physics: str = "gas_flow",
-              loads=tuple(LOADS), tolerance: float = 1.0e-4, max_cycles: int = 30,
+def case_text(seal_gap: float, oil: str = "5W40", physics: str = "ring_pack",
+              loads=tuple(LOADS), tolerance: float = 1.0e-3, max_cycles: int = 100,
               cr_surface: str = "worn_ring", liner_surface: str = "worn_liner") -> str:
     ops = []
     for speed in SPEEDS:
@@ -82,11 +82,14 @@ groove_temperature = {grooves}
 temperature = {liner_temperatures(speed, load)}
 """)
     physics_note = (
-        "# The validated default job is the labyrinth gas flow (blow-by). The coupled ring pack\n"
-        "# (lubrication, friction, fmep, oil consumption) runs with --set numerics.physics=ring_pack\n"
-        "# --set numerics.cycle_tolerance=1e-3: all 24 points converge in 3-4 cycles (measured).\n"
+        "# The labyrinth gas flow alone (blow-by, interring pressures): fast blow-by work.\n"
         if physics == "gas_flow" else
-        "# The coupled ring pack: gas flow, lubrication, friction, fmep, oil consumption.\n")
+        "# The coupled ring pack: gas flow, lubrication, friction, fmep, oil consumption.\n"
+        "# For fast blow-by work run the labyrinth gas flow alone:\n"
+        "# --set numerics.physics=gas_flow (ringsim refuses --set of a field it does not\n"
+        "# read, e.g. rings.CR.tangential_force or oil, unless --allow-unused).\n")
+    tolerance_note = ("gas flow alone: periodic to 1e-4 in 2-3 cycles" if physics == "gas_flow"
+                      else "interring pressures and minimum films periodic to 1e-3")
     cycles_note = ("" if physics == "gas_flow" else
                    "             # the oil between the rings builds up over ~40 cycles from the\n"
                    "                             # clean start (numerics.oil_tolerance)")
@@ -173,7 +176,7 @@ kappa = 1.4
 {physics_note}physics = "{physics}"
 crank_step = 1.0
 profile_nodes = 101          # pack fmep within 1.3 % of 401 nodes (cases/ea111/README.md), ~4x faster
-cycle_tolerance = {tolerance!r}      # gas flow alone: periodic to 1e-4 in 2-3 cycles
+cycle_tolerance = {tolerance!r}      # {tolerance_note}
 max_cycles = {max_cycles}{cycles_note}
 ''' + "".join(ops)
 
@@ -189,15 +192,13 @@ def main() -> None:
     # the oil study of thesis ch. 7.1: full load, coupled ring pack, three oils
     for oil in ("5W40", "0W30", "0W20"):
         path = args.output.parent / f"full_load_ring_pack_{oil}.toml"
-        path.write_text(case_text(args.seal_gap, oil=oil, physics="ring_pack", loads=(1.0,),
-                                  tolerance=1.0e-3, max_cycles=100))
+        path.write_text(case_text(args.seal_gap, oil=oil, loads=(1.0,)))
         print(f"wrote {path}")
     # the surface study of thesis ch. 7.2: unworn liner against nitrided / CrN / DLC
     # compression rings (Tables 9-11, 31-32), 5W40, full load, coupled ring pack
     for coating in ("nitrided", "CrN", "DLC"):
         path = args.output.parent / f"full_load_ring_pack_{coating}.toml"
-        path.write_text(case_text(args.seal_gap, physics="ring_pack", loads=(1.0,),
-                                  tolerance=1.0e-3, max_cycles=100, cr_surface=coating,
+        path.write_text(case_text(args.seal_gap, loads=(1.0,), cr_surface=coating,
                                   liner_surface="unworn_liner"))
         print(f"wrote {path}")
 

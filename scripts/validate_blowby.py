@@ -1,7 +1,7 @@
 """Validate computed blow-by against the measured blow-by of thesis Table 5.
 
 Runs the EA111 engine map (the 50/75/100 % load points: 18 cases in one
-batch) and prints, per point, measured vs computed blow-by [l/min], then per
+batch; the labyrinth gas flow alone unless --physics ring_pack) and prints, per point, measured vs computed blow-by [l/min], then per
 load the mean absolute error and a paired two-tailed t-test (scipy), as the
 thesis does in ch. 6.2 (alpha = 0.05, 5 degrees of freedom, t_crit = 2.571).
 
@@ -37,6 +37,10 @@ MEASURED = {
 }
 METER_ACCURACY = 2.25   # l/min
 T_CRIT = stats.t.ppf(1 - 0.05 / 2, df=5)
+# the validated model: the labyrinth gas flow alone, periodic to 1e-4 (the settings of
+# the calibration; the engine map's own default is the coupled ring pack)
+GAS_FLOW_SETS = ["numerics.physics=gas_flow", "numerics.cycle_tolerance=1e-4",
+                 "numerics.max_cycles=30"]
 EXTRA_SETS: list[str] = []
 
 
@@ -98,11 +102,12 @@ def main() -> int:
     ap.add_argument("--case", type=Path, default=ROOT / "cases" / "ea111" / "engine_map.toml")
     ap.add_argument("--calibrate", action="store_true",
                     help="refit piston.flank_seal_gap on the 100 %% load points")
-    ap.add_argument("--physics", choices=("ring_pack", "gas_flow"), default=None,
-                    help="override numerics.physics (default: the case file's)")
+    ap.add_argument("--physics", choices=("ring_pack", "gas_flow"), default="gas_flow",
+                    help="gas_flow (default: the validated labyrinth model, cycle tolerance "
+                         "1e-4) or ring_pack (the case file's coupled settings)")
     args = ap.parse_args()
-    if args.physics:
-        EXTRA_SETS.append(f"numerics.physics={args.physics}")
+    EXTRA_SETS.extend(GAS_FLOW_SETS if args.physics == "gas_flow"
+                      else ["numerics.physics=ring_pack"])
     if args.calibrate:
         gap = calibrate(args.case)
         print(f"calibrated piston.flank_seal_gap = {gap:.4e} m")

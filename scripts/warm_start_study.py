@@ -7,7 +7,7 @@ converged state (ringsim_ti.warm_start), and again both ways at tight tolerances
 cycles of each run and, per output, the largest relative distance of each run to the
 tight cold reference and warm vs cold at the case's own tolerances.
 
-    python scripts/warm_start_study.py [cases/ea111/ring_pack_tolerance_study.toml] [-n 8]
+    python scripts/warm_start_study.py [cases/ea111/tolerance_study.toml] [-n 8]
 """
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def tight(case):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("study", nargs="?", default="cases/ea111/ring_pack_tolerance_study.toml")
+    ap.add_argument("study", nargs="?", default="cases/ea111/tolerance_study.toml")
     ap.add_argument("-n", type=int, default=8, help="samples (the design's first n)")
     args = ap.parse_args()
     study = load_study(args.study)

@@ -9,13 +9,20 @@ from ringsim_ti.case import to_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 EA111 = ROOT / "cases" / "ea111" / "engine_map.toml"
+# The map runs the coupled ring pack; the tests of the gas flow ask for it explicitly,
+# with the settings the blow-by validation uses (scripts/validate_blowby.py)
+GAS_FLOW = {"physics": "gas_flow", "cycle_tolerance": 1e-4, "max_cycles": 30}
+GAS_FLOW_SETS = [f"numerics.{k}={v!r}" for k, v in GAS_FLOW.items()]
 
 
-def ea111_sections() -> tuple[dict, list[dict]]:
-    """(sections, operating points) of the EA111 case file as plain data."""
+def ea111_sections(gas_flow: bool = True) -> tuple[dict, list[dict]]:
+    """(sections, operating points) of the EA111 case file as plain data; gas_flow:
+    its numerics switched to the labyrinth gas flow alone (GAS_FLOW)."""
     with open(EA111, "rb") as fh:
         data = tomllib.load(fh)
     ops = data.pop("operating_point")
+    if gas_flow:
+        data["numerics"].update(GAS_FLOW)
     return data, ops
 
 

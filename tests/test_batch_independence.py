@@ -10,7 +10,7 @@ import pytest
 from ringsim_ti.case import resolve_cases
 from ringsim_ti.model import run_model
 
-from helpers import ROOT
+from helpers import GAS_FLOW_SETS, ROOT
 
 
 def vary(case, k, physics, **numerics):
@@ -56,7 +56,8 @@ def chunked(cases, size):
 
 @pytest.fixture(scope="module")
 def base():
-    return resolve_cases(ROOT / "cases" / "ea111" / "engine_map.toml", only=["3500rpm_100%"])[0]
+    return resolve_cases(ROOT / "cases" / "ea111" / "engine_map.toml", GAS_FLOW_SETS,
+                         only=["3500rpm_100%"])[0]
 
 
 def test_gas_flow_samples_are_independent_of_their_chunk(base):

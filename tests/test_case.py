@@ -13,6 +13,9 @@ from helpers import EA111, ea111_sections, write_case
 def test_ea111_map_resolves_to_24_points():
     cases = resolve_cases(EA111)
     assert len(cases) == 24
+    # the full model is the default job; the gas flow alone is asked for (GAS_FLOW_SETS)
+    assert {(c.numerics.physics, c.numerics.cycle_tolerance, c.numerics.max_cycles)
+            for c in cases} == {("ring_pack", 1e-3, 100)}
     speeds = sorted({c.operating.speed for c in cases})
     loads = sorted({c.operating.load for c in cases})
     assert speeds == [2500, 3000, 3500, 4000, 4500, 5000]

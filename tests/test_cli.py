@@ -44,7 +44,7 @@ def test_check_validates_a_study_file_and_its_base(capsys, tmp_path):
     study = EA111.parent / "tolerance_study.toml"
     code, out, err = _run_cli(capsys, ["check", str(study)])
     assert code == 0, err
-    assert "study of 256 sample(s) x 1 point(s) of engine_map.toml" in out
+    assert "study of 32 sample(s) x 1 point(s) of engine_map.toml" in out
     assert "all valid" in out and "rings.CR.end_gap" in out
     # a typo in the study file, and --set (which a study does not take), are input errors
     bad = tmp_path / "bad_study.toml"

@@ -384,13 +384,15 @@ def check_bad(base, tmp_path, capsys, body, field, words):
 
 
 def test_example_study_files_load():
+    from ringsim_ti.case import resolve_cases
+
     tol = load_study(ROOT / "cases" / "ea111" / "tolerance_study.toml")
-    assert tol.operating_points == [POINT] and tol.n_samples == 256
-    assert len(tol.parameters) == 8
+    assert tol.operating_points == [POINT] and tol.n_samples == 32 and tol.warm_start
+    assert len(tol.parameters) == 9
+    assert resolve_cases(tol.base)[0].numerics.physics == "ring_pack"
     scan = load_study(ROOT / "cases" / "ea111" / "roughness_scan.toml")
     assert scan.kind == "grid" and scan.n_samples == 5 * 5 * 3 * 2
-    rp = load_study(ROOT / "cases" / "ea111" / "ring_pack_tolerance_study.toml")
-    assert rp.operating_points == [POINT] and rp.n_samples == 32 and len(rp.parameters) == 4
+    assert resolve_cases(scan.base)[0].numerics.physics == "ring_pack"
 
 
 def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys):

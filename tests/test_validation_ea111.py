@@ -11,7 +11,7 @@ from scipy import stats
 from ringsim_ti.case import resolve_cases
 from ringsim_ti.solver import run_gas
 
-from helpers import EA111
+from helpers import EA111, GAS_FLOW_SETS
 
 SPEEDS = [2500, 3000, 3500, 4000, 4500, 5000]
 MEASURED = {  # Table 5 [l/min]
@@ -24,7 +24,7 @@ METER_ACCURACY = 2.25  # l/min, 1.5 % of the 150 l/min full scale (ch. 5.1)
 
 @pytest.fixture(scope="module")
 def computed():
-    cases = [c for c in resolve_cases(EA111) if c.operating.load >= 0.5]
+    cases = [c for c in resolve_cases(EA111, GAS_FLOW_SETS) if c.operating.load >= 0.5]
     res = run_gas(cases)
     assert all(s == "ok" for s in res.status), res.status
     out = {ld: np.zeros(6) for ld in MEASURED}

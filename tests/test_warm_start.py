@@ -38,7 +38,7 @@ WARM_TOL = {"fmep": 0.02, "moft": 0.02, "blowby": 0.02, "loc": 0.04}
 OUTPUTS = {"fmep_hd_": "fmep", "fmep_ct_": "fmep", "fmep_": "fmep", "moft_min_": "moft",
            "blowby": "blowby", "loc_total": "loc", "loc_blowback": "loc",
            "loc_throwoff": "loc", "loc_top_land": "loc"}
-# edges of the study's bands (cases/ea111/ring_pack_tolerance_study.toml)
+# edges of the study's bands (cases/ea111/tolerance_study.toml)
 SAMPLES = [["rings.CR.end_gap=0.20e-3", "rings.CR.tangential_force=12.88"],
            ["rings.CR.end_gap=0.40e-3", "rings.CR.crown_height=1.0e-6"],
            ["rings.OCR.tangential_force=31.875", "rings.CR.crown_height=2.6e-6"]]

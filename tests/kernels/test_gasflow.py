@@ -19,6 +19,8 @@ from ringsim_ti.case import resolve_cases
 from ringsim_ti.constants import R_UNIVERSAL
 from ringsim_ti.kernels import gasflow as gf
 
+from helpers import GAS_FLOW_SETS
+
 ROOT = Path(__file__).resolve().parents[2]
 EA111 = ROOT / "cases" / "ea111" / "engine_map.toml"
 
@@ -55,7 +57,7 @@ def nusselt_eq12(pr, kappa):
 
 @pytest.fixture(scope="module")
 def ea111_cases():
-    return resolve_cases(EA111)
+    return resolve_cases(EA111, GAS_FLOW_SETS)   # the map's default is the coupled pack
 
 
 def with_numerics(case, **kw):

@@ -590,6 +590,124 @@ def _check_antoine(case: Case, b: _Builder) -> None:
                f"<= {VAPOUR_PRESSURE_MAX:g} Pa there, i.e. antoine_a <= {a_max:.4g}")
 
 
+# ---------------------------------------------------------------- what each physics reads
+PHYSICS = ("gas_flow", "ring_pack")         # the choices of numerics.physics
+_PACK = frozenset({"ring_pack"})
+_NOTHING = frozenset()
+# The case fields that not every physics reads, by field path or section prefix (ring
+# names written <name>); every other field is read by both. Read off the code: the gas
+# flow alone reads batch.build_gas_batch's inputs (engine, piston lands and grooves, the
+# rings' gap, clearance, width, height, back volume and material density, gas,
+# operating speed / trace / crankcase pressure) and solver.run_cycles' cycle settings;
+# the coupled pack adds lubrication.py, friction.py, consumption.py. operating.load and
+# name label the case (its name, the store). tests/test_field_physics.py runs both
+# physics to hold this table to the code.
+FIELD_PHYSICS = {
+    "engine.compression_ratio": _NOTHING,       # engine data; no model uses it
+    "piston.land_height": _PACK,                # ring positions along the liner
+    "rings.<name>.kind": _PACK,
+    "rings.<name>.tangential_force": _PACK,
+    "rings.<name>.crown_height": _PACK,
+    "rings.<name>.offset": _PACK,
+    "rings.<name>.blade_height": _PACK,
+    "rings.<name>.contact_friction": _PACK,
+    "rings.<name>.material.youngs_modulus": _PACK,
+    "rings.<name>.material.poisson_ratio": _PACK,
+    "rings.<name>.surface": _PACK,
+    "liner": _PACK,
+    "liner.material.density": _NOTHING,         # the liner does not move
+    "oil": _PACK,
+    "operating.fuel_flow": _PACK,               # oil consumption per fuel
+    "numerics.profile_nodes": _PACK,
+    "numerics.max_period": _PACK,               # the gas flow alone checks one cycle
+    "numerics.oil_tolerance": _PACK,
+    "numerics.oil_acceleration": _PACK,
+    "numerics.newton_tolerance": _PACK,
+    "numerics.newton_max_iterations": _PACK,
+    "numerics.newton_damping": _PACK,
+    "numerics.liner_node_spacing": _PACK,
+    "numerics.film_min": _PACK,
+    "numerics.film_max": _PACK,
+    "consumption": _PACK,
+}
+
+
+def _generic_path(path: str) -> str:
+    """``rings.CR.end_gap[0]`` -> ``rings.<name>.end_gap``: the key of FIELD_PHYSICS."""
+    parts = path.split("[")[0].split(".")
+    if parts[0] == "rings" and len(parts) > 1:
+        parts[1] = "<name>"
+    return ".".join(parts)
+
+
+def _leaf_physics(leaf: str) -> frozenset:
+    keys = [k for k in FIELD_PHYSICS if leaf == k or leaf.startswith(k + ".")]
+    return FIELD_PHYSICS[max(keys, key=len)] if keys else frozenset(PHYSICS)
+
+
+@functools.lru_cache(maxsize=None)
+def field_physics(path: str) -> frozenset:
+    """The physics (numerics.physics values) that read a case field, or any field under
+    a table path (``oil``, ``rings.CR.material``); an unknown path: all of them (the
+    case validation reports it)."""
+    key = _generic_path(path)
+    leaves = [row[0] for row in field_reference()
+              if row[0] == key or row[0].startswith(key + ".")]
+    if not leaves:
+        return frozenset(PHYSICS)
+    return frozenset().union(*(_leaf_physics(leaf) for leaf in leaves))
+
+
+def selected_physics(cases_or_data) -> set[str]:
+    """numerics.physics of resolved cases, or of case-file data (a dict: its
+    ``numerics.physics``, else the default)."""
+    if isinstance(cases_or_data, dict):
+        num = cases_or_data.get("numerics")
+        value = num.get("physics") if isinstance(num, dict) else None
+        return {value if isinstance(value, str) else Numerics.physics}
+    return {c.numerics.physics for c in cases_or_data}
+
+
+def unused_message(path: str, physics: set[str]) -> str | None:
+    """Why a setting of ``path`` does nothing under ``physics``, or None if it is read."""
+    readers = field_physics(path)
+    if readers & physics:
+        return None
+    used = ("used by " + ", ".join(f'"{p}"' for p in sorted(readers)) if readers
+            else "read by no physics: descriptive data")
+    selected = " or ".join(f'"{p}"' for p in sorted(physics))
+    return f"not read by numerics.physics = {selected} ({used})"
+
+
+def unused_error(file: str, field: str, value, reason: str, allow_unused: bool) -> str:
+    """Raise the InputError of an unused setting, or return its warning (allow_unused)."""
+    if not allow_unused:
+        raise InputError(file, field, value, reason + "; --allow-unused accepts it")
+    return InputError(file, field, value, reason + "; accepted (--allow-unused)").message()
+
+
+def check_unused(cases_or_data, overrides, source: str = "--set",
+                 allow_unused: bool = False) -> list[str]:
+    """InputError for the first override that the selected physics does not read.
+
+    cases_or_data: resolved cases or case-file data (see :func:`selected_physics`);
+    overrides: ``PATH=VALUE`` strings, a {path: value} dict, or (path, value) pairs;
+    source: what the message names (``--set``, a study file). allow_unused: return the
+    messages (warnings) instead of raising."""
+    physics = selected_physics(cases_or_data)
+    if isinstance(overrides, dict):
+        pairs = list(overrides.items())
+    else:
+        pairs = [parse_set(o) if isinstance(o, str) else tuple(o) for o in overrides]
+    warnings = []
+    for path, value in pairs:
+        reason = unused_message(path, physics)
+        if reason is None:
+            continue
+        warnings.append(unused_error(source, path, value, reason, allow_unused))
+    return warnings
+
+
 # ---------------------------------------------------------------- layering
 def parse_set(item: str) -> tuple[str, object]:
     """``PATH=VALUE`` from the command line; VALUE is read as a TOML value, or

@@ -31,6 +31,19 @@ def _add_case_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="PATH=VALUE",
                    help="override a case field, e.g. rings.CR.end_gap=0.3e-3 or oil=0W20 "
                         "(repeatable; applied after the case file and operating point)")
+    _add_allow_unused_arg(p)
+
+
+def _add_allow_unused_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--allow-unused", action="store_true",
+                   help="accept a --set (or study parameter) of a field the selected "
+                        "numerics.physics does not read, with a warning (default: an error)")
+
+
+def warn(lines: list[str]) -> None:
+    """One ``ringsim: warning: ...`` line on stderr per message."""
+    for line in lines:
+        print(one_line(f"ringsim: warning: {line}"), file=sys.stderr)
 
 
 def _add_force_arg(p: argparse.ArgumentParser) -> None:
@@ -52,15 +65,18 @@ def _probe_writable(out: Path) -> None:
     os.unlink(probe)
 
 
-def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool):
+def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool,
+                allow_unused: bool = False):
     """Everything ``run`` checks before it simulates: (cases, gas batch, output path).
 
-    output None: not checked (``check`` without ``-o``)."""
+    output None: not checked (``check`` without ``-o``). A --set of a field the
+    selected physics does not read is an InputError (allow_unused: a warning)."""
     from .batch import check_batch
-    from .case import resolve_cases
+    from .case import check_unused, resolve_cases
     from .outpath import check_output_path, refuse_inputs_as_output
 
     cases = resolve_cases(case, sets)
+    warn(check_unused(cases, sets, allow_unused=allow_unused))
     batch = check_batch(cases)           # shared settings, memory, every trace file
     if output is not None:
         output = check_output_path(output, "-o", force=force)
@@ -79,7 +95,8 @@ def _check_study(args) -> int:
         raise InputError("--set", "--set", args.sets[0], "not for a study file",
                          "vary fields in the study's [parameters] or set them in its "
                          "base case file")
-    study = load_study(args.case)
+    study = load_study(args.case, allow_unused=args.allow_unused)
+    warn(study.warnings)
     check_study(study)
     if args.output is not None:
         _probe_writable(check_output_path(args.output, "-o", force=args.force,
@@ -96,7 +113,8 @@ def cmd_check(args) -> int:
 
     if "base" in read_toml(args.case):
         return _check_study(args)        # a study file names its base case file
-    cases, _, _ = prepare_run(args.case, args.sets, args.output, args.force)
+    cases, _, _ = prepare_run(args.case, args.sets, args.output, args.force,
+                              args.allow_unused)
     print(f"# {args.case}: {len(cases)} case(s), all valid")
     print(resolved_toml(cases))
     return 0
@@ -111,7 +129,7 @@ def cmd_run(args) -> int:
     from .store import write_store
 
     out = args.output or Path(args.case.stem + ".h5")
-    cases, batch, out = prepare_run(args.case, args.sets, out, args.force)
+    cases, batch, out = prepare_run(args.case, args.sets, out, args.force, args.allow_unused)
     # an arch this machine lacks is an input error before anything runs or is written
     stamp = announce_if_cold(cases, resolve_arch(args.arch))
     case_text = read_text(args.case)

@@ -40,6 +40,9 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--traces", action="store_true",
                    help="also store the crank-resolved traces of every case (large)")
     p.add_argument("--arch", default="cpu", choices=ARCH_CHOICES, help=ARCH_HELP)
+    p.add_argument("--allow-unused", action="store_true",
+                   help="accept a parameter the base case's numerics.physics does not read, "
+                        "with a warning (default: an error)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or chunk log")
     p.set_defaults(func=run_study_cli)
     return p
@@ -72,7 +75,11 @@ def run_study_cli(args) -> int:
             if samples is None and stored.get("kind") != "grid":
                 samples = stored.get("samples")
             seed = stored.get("seed") if seed is None else seed
-    study = load_study(args.study, samples=samples, seed=seed, max_memory=max_memory)
+    study = load_study(args.study, samples=samples, seed=seed, max_memory=max_memory,
+                       allow_unused=args.allow_unused)
+    from .cli import warn
+
+    warn(study.warnings)
     _refuse_inputs_as_output(out, study)
     stamp = _announce_if_cold(study, resolve_arch(args.arch))   # before the store exists
     log = None

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import Case, read_toml, resolve_cases
+from .case import (Case, read_toml, resolve_cases, selected_physics,
+                   unused_error, unused_message)
 from .errors import InputError
 from .sampling import DESIGNS, Distribution, design_rows, parse_distribution, sample_table
 from .study_memory import check_design_fits
@@ -66,6 +67,7 @@ class Study:
     meta: dict = field(default_factory=dict)
     values: np.ndarray = None        # (n_samples, n_parameters) SI
     warm_start: bool = DEFAULT_WARM_START   # [design] warm_start (coupled ring pack only)
+    warnings: list[str] = field(default_factory=list)   # unused parameters (allow_unused)
 
     @property
     def n_samples(self) -> int:
@@ -164,9 +166,11 @@ def _check_on_base(file: str, study_base: Path, path: str, where: str, value: fl
 
 # ------------------------------------------------------------------ the file
 def load_study(path, samples: int | None = None, seed: int | None = None,
-               max_memory: int | None = None) -> Study:
+               max_memory: int | None = None, allow_unused: bool = False) -> Study:
     """Read and validate a study file; ``samples``/``seed`` override the file's;
-    ``max_memory`` [bytes] caps the design's size (default 25 % of the physical memory)."""
+    ``max_memory`` [bytes] caps the design's size (default 25 % of the physical memory).
+    A parameter the base case's numerics.physics does not read is an InputError
+    (allow_unused: a message in ``Study.warnings``)."""
     path = Path(path)
     data = read_toml(path)
     file = str(path)
@@ -179,6 +183,8 @@ def load_study(path, samples: int | None = None, seed: int | None = None,
     kind, n, seed, levels = _design(data, file, samples, seed)
     warm = _warm_start(data["design"], file)
     parameters = _parameters(data, file, kind, levels, base, base_case)
+    points = [c for c in base_cases if c.name in ops]
+    warnings = unused_parameters(file, parameters, points, allow_unused)
     rows = design_rows(kind, n, len(parameters), [len(p.grid_values) for p in parameters]
                        if kind == "grid" else None)
     field_n = "design (grid size)" if kind == "grid" else \
@@ -193,7 +199,24 @@ def load_study(path, samples: int | None = None, seed: int | None = None,
         raise InputError(file, "meta", meta, "expected a table")
     return Study(file=path, text=path.read_text(encoding="utf-8"), base=base,
                  operating_points=list(ops), kind=kind, samples=n, seed=seed, levels=levels,
-                 parameters=parameters, meta=meta, values=values, warm_start=warm)
+                 parameters=parameters, meta=meta, values=values, warm_start=warm,
+                 warnings=warnings)
+
+
+def unused_parameters(file: str, parameters: list[Parameter], cases: list[Case],
+                      allow_unused: bool = False) -> list[str]:
+    """InputError for the first parameter the cases' numerics.physics does not read
+    (ringsim_ti.case.FIELD_PHYSICS); allow_unused: the messages instead."""
+    physics = selected_physics(cases)
+    out = []
+    for prm in parameters:
+        reason = unused_message(prm.path, physics)
+        if reason is None:
+            continue
+        value = (prm.distribution.nominal if prm.grid_values is None
+                 else [float(v) for v in prm.grid_values])
+        out.append(unused_error(file, f'parameters."{prm.path}"', value, reason, allow_unused))
+    return out
 
 
 def _base_file(data: dict, path: Path) -> tuple[Path, list[Case]]:

@@ -43,6 +43,7 @@ os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY",
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
+from ringsim_ti.case import field_physics
 from ringsim_ti.cli import main
 
 from helpers import EA111, ea111_sections
@@ -567,6 +568,10 @@ def _study_data() -> dict:
         data = tomllib.load(fh)
     data["base"] = "base.toml"
     data["design"]["samples"] = 3
+    # the base is the gas flow (fast): keep the parameters it reads (the others are
+    # refused as unused, tests/test_field_physics.py)
+    data["parameters"] = {p: t for p, t in data["parameters"].items()
+                          if "gas_flow" in field_physics(p)}
     return data
 
 

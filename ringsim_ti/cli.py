@@ -88,35 +88,58 @@ def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool,
 def _check_study(args) -> int:
     """``check`` of a study file: the study, its base case file, traces, shared settings."""
     from .batch import check_study
+    from .case import resolve_cases
+    from .check_summary import study_summary
     from .outpath import check_output_path
+    from .results import resolved_toml
     from .study import load_study
+    from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 
-    if args.sets:
-        raise InputError("--set", "--set", args.sets[0], "not for a study file",
-                         "vary fields in the study's [parameters] or set them in its "
-                         "base case file")
+    for given, flag in ((args.sets, "--set"), (args.case_name, "--case")):
+        if given:
+            raise InputError(flag, flag, given[0] if flag == "--set" else given,
+                             "not for a study file", "vary fields in the study's "
+                             "[parameters] or set them in its base case file")
     study = load_study(args.case, allow_unused=args.allow_unused)
     warn(study.warnings)
     check_study(study)
     if args.output is not None:
         _probe_writable(check_output_path(args.output, "-o", force=args.force,
                                           replace_store=False))
-    print(f"# {args.case}: study of {study.n_samples} sample(s) x "
-          f"{len(study.operating_points)} point(s) of {study.base.name} "
-          f"({study.kind}), all valid; parameters: {', '.join(study.paths)}")
+    points = resolve_cases(study.base, only=set(study.operating_points))
+    per_case, budget = max(case_bytes(c) for c in points), default_max_memory()
+    chunk = chunk_samples_for(budget, per_case, len(points), study.n_samples)
+    print(study_summary(study, points, chunk, per_case, budget))
+    if args.full:
+        print("\n" + resolved_toml(points))
     return 0
+
+
+def _one_case(path: Path, cases, name: str):
+    """The case called ``name`` (``--case``), else the InputError listing the names."""
+    for c in cases:
+        if c.name == name:
+            return c
+    raise InputError(str(path), "--case", name, "no such case",
+                     "one of " + ", ".join(c.name for c in cases))
 
 
 def cmd_check(args) -> int:
     from .case import read_toml
+    from .check_summary import case_file_summary
     from .results import resolved_toml
 
     if "base" in read_toml(args.case):
         return _check_study(args)        # a study file names its base case file
     cases, _, _ = prepare_run(args.case, args.sets, args.output, args.force,
                               args.allow_unused)
-    print(f"# {args.case}: {len(cases)} case(s), all valid")
-    print(resolved_toml(cases))
+    if args.case_name is not None:
+        print(resolved_toml([_one_case(args.case, cases, args.case_name)]))
+    elif args.full:
+        print(f"# {args.case}: {len(cases)} case(s), all valid")
+        print(resolved_toml(cases))
+    else:
+        print(case_file_summary(args.case, cases))
     return 0
 
 
@@ -197,12 +220,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="validate a case file (its traces, the settings the "
-                                     "batch shares, its memory) and print the resolved cases, "
-                                     "or validate a study file and its base case file")
+                                     "batch shares, its memory) and print a summary of its "
+                                     "cases, or validate a study file and its base case file")
     _add_case_args(p)
     p.add_argument("-o", "--output", type=Path, default=None,
                    help="also check this output path as run (or study) would")
     _add_force_arg(p)
+    p.add_argument("--full", action="store_true",
+                   help="print every resolved field of every case as TOML (default: a "
+                        "one-screen summary)")
+    p.add_argument("--case", dest="case_name", default=None, metavar="NAME",
+                   help="print the resolved TOML of the one case NAME")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("plot", help="write PNG plots of a result store")

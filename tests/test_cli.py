@@ -32,21 +32,46 @@ def _assert_input_error(capsys, argv, *fragments, out_file=None):
     return lines[0]
 
 
-def test_check_prints_resolved_case(capsys):
+def test_check_prints_a_one_screen_summary(capsys):
     code, out, err = _run_cli(capsys, ["check", str(EA111), "--set", "oil=0W30"])
-    assert code == 0, err
-    assert "24 case(s), all valid" in out
-    assert 'name = "0W30"' in out
+    assert code == 0 and err == ""
+    lines = out.splitlines()
+    assert lines[0] == f"# {EA111}: 24 case(s), all valid"
+    assert len(lines) <= 45 and max(map(len, lines)) <= 120
+    assert lines[1].startswith("physics: ring_pack (")
+    assert "5000rpm_75%          5000        75  traces/p_cyl_5000_75.csv" in lines
+    assert "  CR: compression, height 1.2 mm, end gap 0.3 mm, face Sq 0.44 um" in lines
+    assert any(ln.startswith("oil: 0W30 (") for ln in lines)
+    assert any(ln.startswith("numerics: crank_step 1 deg, cycle_tolerance 0.001") for ln in lines)
 
+
+def test_check_full_and_one_case_print_resolved_toml(capsys):
+    code, out, _ = _run_cli(capsys, ["check", str(EA111), "--set", "oil=0W30", "--full"])
+    assert code == 0 and "24 case(s), all valid" in out
+    assert out.count('name = "0W30"') == 24 and out.count("[case.") > 24
+    code, out, _ = _run_cli(capsys, ["check", str(EA111), "--case", "3000rpm_50%"])
+    assert code == 0 and out.startswith('[case."3000rpm_50%".engine]')
+    assert "speed = 3000.0" in out and "2500rpm" not in out
+    line = _assert_input_error(capsys, ["check", str(EA111), "--case", "3000rpm"],
+                               "--case = '3000rpm': no such case", "3000rpm_50%")
+    assert "one of 2500rpm_25%, 2500rpm_50%" in line
 
 
 def test_check_validates_a_study_file_and_its_base(capsys, tmp_path):
     study = EA111.parent / "tolerance_study.toml"
     code, out, err = _run_cli(capsys, ["check", str(study)])
     assert code == 0, err
-    assert "study of 32 sample(s) x 1 point(s) of engine_map.toml" in out
-    assert "all valid" in out and "rings.CR.end_gap" in out
-    # a typo in the study file, and --set (which a study does not take), are input errors
+    lines = out.splitlines()
+    assert lines[0] == f"# {study}: study of 32 sample(s) x 1 point(s) of engine_map.toml, all valid"
+    assert max(map(len, lines)) <= 120 and len(lines) <= 30
+    row = next(ln for ln in lines if ln.startswith("rings.CR.end_gap "))
+    assert row.split()[1:4] == ["m", "0.0003", "0.0002075"]      # unit, nominal, band low
+    assert "tolerance +/- 0.0001" in row
+    assert any(ln.startswith("chunking: 1 chunk(s) of up to 32 sample(s); about ") for ln in lines)
+    code, full, _ = _run_cli(capsys, ["check", str(study), "--full"])
+    assert code == 0 and full.startswith(out) and '[case."2500rpm_100%".engine]' in full
+    # a typo in the study file, and --set or --case (which a study does not take), are
+    # input errors
     bad = tmp_path / "bad_study.toml"
     bad.write_text(study.read_text().replace("[design]", "[desing]"), encoding="utf-8")
     (tmp_path / "engine_map.toml").write_text(EA111.read_text(), encoding="utf-8")
@@ -54,6 +79,9 @@ def test_check_validates_a_study_file_and_its_base(capsys, tmp_path):
     _assert_input_error(capsys, ["check", str(bad)], "bad_study.toml", "desing", "unknown key")
     _assert_input_error(capsys, ["check", str(study), "--set", "oil=0W20"], "--set",
                         "not for a study file")
+    _assert_input_error(capsys, ["check", str(study), "--case", "x"], "--case",
+                        "not for a study file")
+
 
 def test_missing_case_file(capsys, tmp_path):
     out = tmp_path / "o.h5"

@@ -11,8 +11,8 @@ import textwrap
 import numpy as np
 
 from .case import Case, field_physics
+from .summary_table import MAX_WIDTH
 
-MAX_WIDTH = 120     # columns of every line
 PHYSICS_TEXT = {"ring_pack": "the coupled ring pack: gas flow, lubrication, friction, fmep, "
                              "oil consumption",
                 "gas_flow": "the labyrinth gas flow alone: blow-by, interring pressures"}

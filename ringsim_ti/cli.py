@@ -148,7 +148,8 @@ def cmd_run(args) -> int:
     from .case import read_text
     from .compile_notice import announce_if_cold, mark_compiled
     from .model import run_model
-    from .results import resolved_toml, summary_table
+    from .results import resolved_toml
+    from .summary_table import summary_table
     from .store import write_store
 
     out = args.output or Path(args.case.stem + ".h5")

@@ -1,4 +1,5 @@
-"""Run results -> store variables and the summary table (units on every number)."""
+"""Run results -> store variables (units on every number); the summary table is
+ringsim_ti.summary_table."""
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -161,41 +162,3 @@ def _period(gas: GasResult) -> np.ndarray:
 def resolved_toml(cases: list[Case]) -> str:
     """All resolved cases as one TOML document: a table ``[case."<name>"]`` per case."""
     return to_toml({"case": {c.name: case_to_dict(c) for c in cases}})
-
-
-def summary_table(cases: list[Case], gas: GasResult, lube=None, oil=None) -> str:
-    """Per-case summary: speed, load, blow-by, peak interring pressures, per-ring fmep
-    (HD / CT / total), oil consumption by source, cycles, status."""
-    vol_heads = [f"max {v} [bar]" for v in gas.volume_names]
-    ring_heads = []
-    if lube is not None:
-        for r in lube.ring_names:
-            ring_heads += [f"fmep {r} HD/CT/tot [kPa]"]
-        ring_heads += ["fmep pack [kPa]"]
-    if oil is not None:
-        ring_heads += ["LOC evap/blow-back/throw-off/top land [g/h]", "LOC [g/h]"]
-    heads = ["case", "speed [rpm]", "load [%]", "blow-by [l/min]", *vol_heads, *ring_heads,
-             "cycles", "period", "status"]
-    peak = gas.p_interring.max(axis=2) / 1e5
-    rows = []
-    for i, c in enumerate(cases):
-        ring_cols = []
-        if lube is not None:
-            for j in range(len(lube.ring_names)):
-                ring_cols.append(f"{lube.fmep_hd[i, j] / 1e3:.2f}/{lube.fmep_ct[i, j] / 1e3:.2f}/"
-                                 f"{lube.fmep[i, j] / 1e3:.2f}")
-            ring_cols.append(f"{lube.fmep[i].sum() / 1e3:.2f}")
-        if oil is not None:
-            ring_cols.append(f"{oil.loc_evaporation[i]:.3g}/{oil.loc_blowback[i]:.3g}/"
-                             f"{oil.loc_throwoff[i]:.3g}/{oil.loc_top_land[i]:.3g}")
-            ring_cols.append(f"{oil.loc_total[i]:.3g}")
-        rows.append([c.name, f"{c.operating.speed:.0f}", f"{100 * c.operating.load:.0f}",
-                     f"{gas.blowby[i]:.3f}", *[f"{p:.2f}" for p in peak[i]], *ring_cols,
-                     f"{gas.cycles[i]}", f"{_period(gas)[i]}", gas.status[i]])
-    widths = [max(len(h), *(len(r[j]) for r in rows)) for j, h in enumerate(heads)]
-    line = "  ".join(h.rjust(w) if j else h.ljust(w) for j, (h, w) in enumerate(zip(heads, widths)))
-    out = [line, "-" * len(line)]
-    for r in rows:
-        out.append("  ".join(v.rjust(w) if 0 < j < len(r) - 1 else v.ljust(w)
-                             for j, (v, w) in enumerate(zip(r, widths))))
-    return "\n".join(out)

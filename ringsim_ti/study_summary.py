@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .store import Variable
+from .summary_table import wrapped_table
 
 SOBOL_TABLES = (("S1", "sobol_first", "first-order Sobol index"),
                 ("ST", "sobol_total", "total Sobol index"),
@@ -94,7 +95,8 @@ def sensitivity_tables(kind: str, values: np.ndarray, outputs: dict[str, np.ndar
 
 # ------------------------------------------------------------------ text summary
 def summary(path: Path) -> str:
-    """P5/P50/P95 of every scalar output (converged cases) and the rank correlations."""
+    """P5/P50/P95 of every scalar output (converged cases) and the rank correlations
+    (tables wrapped into blocks of at most summary_table.MAX_WIDTH columns)."""
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -104,10 +106,12 @@ def summary(path: Path) -> str:
             names = list(f["output"].asstr()[()])
             lines += ["", "Spearman rank correlation [1] (rows: outputs, columns: parameters; "
                       "-: output or parameter constant)"]
-            lines += _table(["output", *params], _index_rows(names, f["spearman"][()], "+.3f"))
+            lines += wrapped_table(["output", *params],
+                                   _index_rows(names, f["spearman"][()], "+.3f"))
         if "sobol_total" in f:
             lines += ["", "Sobol total index [1]"]
-            lines += _table(["output", *params], _index_rows(names, f["sobol_total"][()], ".3f"))
+            lines += wrapped_table(["output", *params],
+                                   _index_rows(names, f["sobol_total"][()], ".3f"))
     return "\n".join(lines)
 
 
@@ -123,21 +127,9 @@ def _percentile_table(f) -> list[str]:
         y = y[np.isfinite(y)]
         q = np.percentile(y, [5, 50, 95]) if y.size else [np.nan] * 3
         rows.append([n, f[n].attrs["units"], *(f"{v:.5g}" for v in q), str(y.size)])
-    return _table(["output", "unit", "P5", "P50", "P95", "converged cases"], rows)
+    return wrapped_table(["output", "unit", "P5", "P50", "P95", "converged cases"], rows)
 
 
 def _index_rows(names, table: np.ndarray, fmt: str) -> list[list[str]]:
     return [[o, *(format(v, fmt) if np.isfinite(v) else "-" for v in r)]
             for o, r in zip(names, table)]
-
-
-def _table(heads, rows) -> list[str]:
-    widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h)
-              for j, h in enumerate(heads)]
-    out = ["  ".join(h.ljust(w) if j == 0 else h.rjust(w) for j, (h, w) in
-                     enumerate(zip(heads, widths)))]
-    out.append("-" * len(out[0]))
-    for r in rows:
-        out.append("  ".join(v.ljust(w) if j == 0 else v.rjust(w) for j, (v, w) in
-                             enumerate(zip(r, widths))))
-    return out

@@ -223,7 +223,8 @@ def test_ring_pack_run_stores_lubrication_results(capsys, tmp_path):
                                           "--set", "numerics.max_cycles=2",
                                           "--set", "numerics.cycle_tolerance=0.1"])
     assert code in (0, 1), err          # 1: the case may not be periodic in 2 cycles
-    assert "fmep CR HD/CT/tot [kPa]" in stdout and "fmep pack [kPa]" in stdout
+    assert "CR HD/CT/tot [kPa]" in stdout and "pack [kPa]" in stdout
+    assert max(map(len, stdout.splitlines())) <= 120
     ds = xr.open_dataset(out, engine="h5netcdf")
     assert list(ds["ring"].values) == ["CR", "SR", "OCR"]
     for name, unit in (("moft", "m"), ("f_friction_hd", "N"), ("f_friction_ct", "N"),
@@ -234,7 +235,7 @@ def test_ring_pack_run_stores_lubrication_results(capsys, tmp_path):
     assert ds["moft"].dims == ("case", "ring", "crank_angle")
     assert ds["fmep"].dims == ("case", "ring")
     np.testing.assert_allclose(ds["fmep"].values, ds["fmep_hd"].values + ds["fmep_ct"].values)
-    assert "LOC evap/blow-back/throw-off/top land [g/h]" in stdout
+    assert "LOC evaporation [g/h]" in stdout and "LOC total [g/h]" in stdout
     for name, unit in (("mdot_evaporation", "kg/s"), ("mdot_blowback_oil", "kg/s"),
                        ("mdot_throwoff", "kg/s"), ("mdot_top_land", "kg/s")):
         assert ds[name].attrs["units"] == unit and ds[name].dims == ("case", "crank_angle")

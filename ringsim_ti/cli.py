@@ -157,26 +157,19 @@ def cmd_run(args) -> int:
     # an arch this machine lacks is an input error before anything runs or is written
     stamp = announce_if_cold(cases, resolve_arch(args.arch))
     case_text = read_text(args.case)
-    bar = None
-    if not args.quiet:
-        from tqdm import tqdm
+    from .progress import Progress
 
-        max_cycles = max(c.numerics.max_cycles for c in cases)
-        bar = tqdm(total=len(cases), desc="cases converged", unit="case", file=sys.stderr,
-                   leave=False, dynamic_ncols=True, disable=None)
+    max_cycles = max(c.numerics.max_cycles for c in cases)
+    shown = Progress(len(cases), "ringsim run", quiet=args.quiet)
 
     def progress(cycle, n_active, n_conv, n_failed):
-        if bar is not None:
-            bar.n = n_conv + n_failed
-            bar.set_postfix_str(f"cycle {cycle}/{max_cycles}, active {n_active}, "
-                                f"failed {n_failed}")
-            bar.refresh()
+        shown.update(n_conv + n_failed, f"cycle {cycle}/{max_cycles}, converged {n_conv}, "
+                                        f"failed {n_failed}")
 
     try:
         result = run_model(cases, batch=batch, progress=progress, arch=args.arch)
     finally:
-        if bar is not None:
-            bar.close()
+        shown.close()
     mark_compiled(stamp)
     gas = result.gas
     coords, variables = result.store_contents()
@@ -217,7 +210,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "an existing file is replaced only if it is a ringsim store")
     _add_force_arg(p)
     p.add_argument("--arch", default="cpu", choices=ARCH_CHOICES, help=ARCH_HELP)
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar (on a terminal) or progress lines (elsewhere)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="validate a case file (its traces, the settings the "

@@ -317,17 +317,14 @@ def _finish(store: StudyStore, study: Study) -> None:
 
 # ------------------------------------------------------------------ progress
 class _Progress:
-    """Counts of finished cases, and the progress bar on stderr (none when quiet)."""
+    """Counts of finished cases, and their progress on stderr (ringsim_ti.progress)."""
 
     def __init__(self, total: int, n_chunks: int, quiet: bool):
         self.done = self.converged = self.failed = 0
         self.n_chunks = n_chunks
-        self.bar = None
-        if not quiet:
-            from tqdm import tqdm
+        from .progress import Progress   # a bar on a terminal, else plain lines
 
-            self.bar = tqdm(total=total, desc="study", unit="case", file=sys.stderr,
-                            dynamic_ncols=True, leave=False, disable=None)
+        self.shown = Progress(total, "ringsim study", quiet=quiet)
 
     def add(self, n: int, converged: np.ndarray, status: np.ndarray) -> None:
         """n more cases finished (their converged flags and status texts)."""
@@ -346,14 +343,10 @@ class _Progress:
         return progress
 
     def _show(self, n: int, text: str) -> None:
-        if self.bar is not None:
-            self.bar.n = n
-            self.bar.set_postfix_str(text)
-            self.bar.refresh()
+        self.shown.update(n, text)
 
     def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+        self.shown.close()
 
 
 def stored_design(path: Path) -> dict | None:

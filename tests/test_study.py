@@ -164,14 +164,18 @@ def test_grid_design_full_factorial(base, tmp_path):
     lower = 0.35e-3
     upper = 0.55e-3
     """
-    study = load_study(write_study(tmp_path, base, body))
+    # roughness is not read by the gas flow: refused unless allowed (then a warning)
+    with pytest.raises(InputError, match="liner.surface.sigma.*--allow-unused"):
+        load_study(write_study(tmp_path, base, body))
+    study = load_study(write_study(tmp_path, base, body), allow_unused=True)
+    assert len(study.warnings) == 1 and "liner.surface.sigma" in study.warnings[0]
     expected = [(s, g) for s in (0.2e-6, 0.5e-6) for g in (0.35e-3, 0.45e-3, 0.55e-3)]
     np.testing.assert_allclose(study.values, expected, rtol=1e-15)
     out = tmp_path / "grid.h5"
     run_study(study, out)
     with h5py.File(out) as f:
         bb = f["blowby"][()]
-    # roughness does not enter the gas flow (yet): equal rows for equal SR gaps
+    # roughness does not enter the gas flow: equal rows for equal SR gaps
     assert np.array_equal(bb[:3], bb[3:])
     assert len(set(bb[:3])) == 3
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "study_heatmap.py"), str(out),
@@ -196,7 +200,7 @@ def test_saltelli_study_writes_sobol_indices(base, tmp_path):
     lower = 9.0
     upper = 13.0
     """
-    study = load_study(write_study(tmp_path, base, body))
+    study = load_study(write_study(tmp_path, base, body), allow_unused=True)
     assert study.n_samples == 4 * (2 + 2)
     out = tmp_path / "salt.h5"
     run_study(study, out)

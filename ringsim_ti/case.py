@@ -658,14 +658,23 @@ def field_physics(path: str) -> frozenset:
     return frozenset().union(*(_leaf_physics(leaf) for leaf in leaves))
 
 
-def selected_physics(cases_or_data) -> set[str]:
+def selected_physics(cases_or_data, overrides=()) -> set[str]:
     """numerics.physics of resolved cases, or of case-file data (a dict: its
-    ``numerics.physics``, else the default)."""
-    if isinstance(cases_or_data, dict):
-        num = cases_or_data.get("numerics")
-        value = num.get("physics") if isinstance(num, dict) else None
-        return {value if isinstance(value, str) else Numerics.physics}
-    return {c.numerics.physics for c in cases_or_data}
+    ``numerics.physics`` or the default, and any operating point's own), with a
+    ``numerics.physics`` among the (path, value) ``overrides`` applied last."""
+    over = [v for p, v in overrides if p == "numerics.physics" and isinstance(v, str)]
+    if over:
+        return {over[-1]}
+    if not isinstance(cases_or_data, dict):
+        return {c.numerics.physics for c in cases_or_data}
+    tables = [cases_or_data] + [op for op in cases_or_data.get("operating_point", [])
+                                if isinstance(op, dict)]
+    found = {t["numerics"].get("physics") for t in tables
+             if isinstance(t.get("numerics"), dict)} - {None}
+    base = cases_or_data.get("numerics")
+    if not isinstance(base, dict) or "physics" not in base:
+        found.add(Numerics.physics)       # a point without its own takes the default
+    return {v for v in found if isinstance(v, str)}
 
 
 def unused_message(path: str, physics: set[str]) -> str | None:
@@ -694,11 +703,11 @@ def check_unused(cases_or_data, overrides, source: str = "--set",
     overrides: ``PATH=VALUE`` strings, a {path: value} dict, or (path, value) pairs;
     source: what the message names (``--set``, a study file). allow_unused: return the
     messages (warnings) instead of raising."""
-    physics = selected_physics(cases_or_data)
     if isinstance(overrides, dict):
         pairs = list(overrides.items())
     else:
         pairs = [parse_set(o) if isinstance(o, str) else tuple(o) for o in overrides]
+    physics = selected_physics(cases_or_data, pairs)
     warnings = []
     for path, value in pairs:
         reason = unused_message(path, physics)

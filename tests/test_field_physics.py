@@ -163,6 +163,10 @@ def test_check_unused_takes_cases_or_case_file_data(case_file):
     assert check_unused(cases, ["rings.CR.tangential_force=12"]) == []
     warned = check_unused(data, ["oil=0W20", "rings.CR.end_gap=3e-4"], allow_unused=True)
     assert len(warned) == 1 and warned[0].startswith("--set: oil = '0W20': not read by")
+    # an override of the physics itself selects it, in the data or among the overrides
+    assert check_unused(data, {"numerics.physics": "ring_pack", "oil": "0W20"}) == []
+    data["numerics"]["physics"] = "ring_pack"
+    assert check_unused(data, ["oil=0W20"]) == []
 
 
 def _cli(capsys, argv):

@@ -75,11 +75,14 @@ def load_cases(path, overrides: Mapping | None = None, allow_unused: bool = Fals
 
 
 def _check_unused(cases, sets: list[str], allow_unused: bool) -> None:
-    try:
-        from .case import check_overrides_used
-    except ImportError:          # the physics declaration of the fields is not there yet
-        return
-    check_overrides_used(cases, sets, allow_unused)
+    """The CLI's rule for --set: an override the selected physics does not read is an
+    InputError (the CLI's message), or with ``allow_unused`` a Python warning."""
+    import warnings
+
+    from .case import check_unused
+
+    for message in check_unused(cases, sets, "--set", allow_unused):
+        warnings.warn(message, stacklevel=3)
 
 
 # ------------------------------------------------------------------ runs
@@ -157,13 +160,19 @@ def write_run_store(out: Path, cases: list, result, *, arch: str, command: str,
 
 # ------------------------------------------------------------------ studies
 def study(path, samples: int | None = None, seed: int | None = None, output=None,
-          arch: str = "cpu", resume: bool = False, force: bool = False):
+          arch: str = "cpu", resume: bool = False, force: bool = False,
+          allow_unused: bool = False):
     """Run a study file (into ``output``, or a temporary store); returns its contents as
-    an in-memory :class:`xarray.Dataset` (see :func:`open_store`)."""
+    an in-memory :class:`xarray.Dataset` (see :func:`open_store`). A varied parameter
+    the selected physics does not read is an InputError (``allow_unused``: a warning)."""
+    import warnings
+
     from .studies import load_study
     from .study_runner import run_study
 
-    st = load_study(Path(path), samples=samples, seed=seed)
+    st = load_study(Path(path), samples=samples, seed=seed, allow_unused=allow_unused)
+    for message in st.warnings:
+        warnings.warn(message, stacklevel=2)
     with tempfile.TemporaryDirectory(prefix="ringsim-api-") as tmp:
         out = Path(output) if output is not None else Path(tmp) / "study.h5"
         run_study(st, out, resume=resume, force=force, arch=arch, quiet=True,

@@ -31,6 +31,19 @@ def _add_case_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="PATH=VALUE",
                    help="override a case field, e.g. rings.CR.end_gap=0.3e-3 or oil=0W20 "
                         "(repeatable; applied after the case file and operating point)")
+    _add_allow_unused_arg(p)
+
+
+def _add_allow_unused_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--allow-unused", action="store_true",
+                   help="accept a --set (or study parameter) of a field the selected "
+                        "numerics.physics does not read, with a warning (default: an error)")
+
+
+def warn(lines: list[str]) -> None:
+    """One ``ringsim: warning: ...`` line on stderr per message."""
+    for line in lines:
+        print(one_line(f"ringsim: warning: {line}"), file=sys.stderr)
 
 
 def _add_force_arg(p: argparse.ArgumentParser) -> None:
@@ -52,15 +65,18 @@ def _probe_writable(out: Path) -> None:
     os.unlink(probe)
 
 
-def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool):
+def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool,
+                allow_unused: bool = False):
     """Everything ``run`` checks before it simulates: (cases, gas batch, output path).
 
-    output None: not checked (``check`` without ``-o``)."""
+    output None: not checked (``check`` without ``-o``). A --set of a field the
+    selected physics does not read is an InputError (allow_unused: a warning)."""
     from .batch import check_batch
-    from .case import resolve_cases
+    from .case import check_unused, resolve_cases
     from .outpath import check_output_path, refuse_inputs_as_output
 
     cases = resolve_cases(case, sets)
+    warn(check_unused(cases, sets, allow_unused=allow_unused))
     batch = check_batch(cases)           # shared settings, memory, every trace file
     if output is not None:
         output = check_output_path(output, "-o", force=force)
@@ -72,33 +88,58 @@ def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool):
 def _check_study(args) -> int:
     """``check`` of a study file: the study, its base case file, traces, shared settings."""
     from .batch import check_study
+    from .case import resolve_cases
+    from .check_summary import study_summary
     from .outpath import check_output_path
+    from .results import resolved_toml
     from .studies import load_study
+    from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 
-    if args.sets:
-        raise InputError("--set", "--set", args.sets[0], "not for a study file",
-                         "vary fields in the study's [parameters] or set them in its "
-                         "base case file")
-    study = load_study(args.case)
+    for given, flag in ((args.sets, "--set"), (args.case_name, "--case")):
+        if given:
+            raise InputError(flag, flag, given[0] if flag == "--set" else given,
+                             "not for a study file", "vary fields in the study's "
+                             "[parameters] or set them in its base case file")
+    study = load_study(args.case, allow_unused=args.allow_unused)
+    warn(study.warnings)
     check_study(study)
     if args.output is not None:
         _probe_writable(check_output_path(args.output, "-o", force=args.force,
                                           replace_store=False))
-    print(f"# {args.case}: study of {study.n_samples} sample(s) x "
-          f"{len(study.operating_points)} point(s) of {study.base.name} "
-          f"({study.kind}), all valid; parameters: {', '.join(study.paths)}")
+    points = resolve_cases(study.base, only=set(study.operating_points))
+    per_case, budget = max(case_bytes(c) for c in points), default_max_memory()
+    chunk = chunk_samples_for(budget, per_case, len(points), study.n_samples)
+    print(study_summary(study, points, chunk, per_case, budget))
+    if args.full:
+        print("\n" + resolved_toml(points))
     return 0
+
+
+def _one_case(path: Path, cases, name: str):
+    """The case called ``name`` (``--case``), else the InputError listing the names."""
+    for c in cases:
+        if c.name == name:
+            return c
+    raise InputError(str(path), "--case", name, "no such case",
+                     "one of " + ", ".join(c.name for c in cases))
 
 
 def cmd_check(args) -> int:
     from .case import read_toml
+    from .check_summary import case_file_summary
     from .results import resolved_toml
 
     if "base" in read_toml(args.case):
         return _check_study(args)        # a study file names its base case file
-    cases, _, _ = prepare_run(args.case, args.sets, args.output, args.force)
-    print(f"# {args.case}: {len(cases)} case(s), all valid")
-    print(resolved_toml(cases))
+    cases, _, _ = prepare_run(args.case, args.sets, args.output, args.force,
+                              args.allow_unused)
+    if args.case_name is not None:
+        print(resolved_toml([_one_case(args.case, cases, args.case_name)]))
+    elif args.full:
+        print(f"# {args.case}: {len(cases)} case(s), all valid")
+        print(resolved_toml(cases))
+    else:
+        print(case_file_summary(args.case, cases))
     return 0
 
 
@@ -107,33 +148,26 @@ def cmd_run(args) -> int:
     from .compile_notice import announce_if_cold, mark_compiled
     from .model import run_model
     from .api import write_run_store
-    from .results import summary_table
     from .schema import command_line
+    from .summary_table import summary_table
 
     out = args.output or Path(args.case.stem + ".h5")
-    cases, batch, out = prepare_run(args.case, args.sets, out, args.force)
+    cases, batch, out = prepare_run(args.case, args.sets, out, args.force, args.allow_unused)
     # an arch this machine lacks is an input error before anything runs or is written
     stamp = announce_if_cold(cases, resolve_arch(args.arch))
-    bar = None
-    if not args.quiet:
-        from tqdm import tqdm
+    from .progress import Progress
 
-        max_cycles = max(c.numerics.max_cycles for c in cases)
-        bar = tqdm(total=len(cases), desc="cases converged", unit="case", file=sys.stderr,
-                   leave=False, dynamic_ncols=True, disable=None)
+    max_cycles = max(c.numerics.max_cycles for c in cases)
+    shown = Progress(len(cases), "ringsim run", quiet=args.quiet)
 
     def progress(cycle, n_active, n_conv, n_failed):
-        if bar is not None:
-            bar.n = n_conv + n_failed
-            bar.set_postfix_str(f"cycle {cycle}/{max_cycles}, active {n_active}, "
-                                f"failed {n_failed}")
-            bar.refresh()
+        shown.update(n_conv + n_failed, f"cycle {cycle}/{max_cycles}, converged {n_conv}, "
+                                        f"failed {n_failed}")
 
     try:
         result = run_model(cases, batch=batch, progress=progress, arch=args.arch)
     finally:
-        if bar is not None:
-            bar.close()
+        shown.close()
     mark_compiled(stamp)
     gas = result.gas
     write_run_store(out, cases, result, arch=args.arch, command=command_line(args.argv),
@@ -157,16 +191,22 @@ def build_parser() -> argparse.ArgumentParser:
                         "an existing file is replaced only if it is a ringsim store")
     _add_force_arg(p)
     p.add_argument("--arch", default="cpu", choices=ARCH_CHOICES, help=ARCH_HELP)
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress bar (on a terminal) or progress lines (elsewhere)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="validate a case file (its traces, the settings the "
-                                     "batch shares, its memory) and print the resolved cases, "
-                                     "or validate a study file and its base case file")
+                                     "batch shares, its memory) and print a summary of its "
+                                     "cases, or validate a study file and its base case file")
     _add_case_args(p)
     p.add_argument("-o", "--output", type=Path, default=None,
                    help="also check this output path as run (or study) would")
     _add_force_arg(p)
+    p.add_argument("--full", action="store_true",
+                   help="print every resolved field of every case as TOML (default: a "
+                        "one-screen summary)")
+    p.add_argument("--case", dest="case_name", default=None, metavar="NAME",
+                   help="print the resolved TOML of the one case NAME")
     p.set_defaults(func=cmd_check)
 
     from .film import add_film_parser

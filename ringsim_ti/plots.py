@@ -18,7 +18,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from .errors import InputError
+
+if TYPE_CHECKING:
+    from .plots_style import Output
 
 FORMATS = ("png", "svg", "pdf")
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .store import Variable
+from .summary_table import wrapped_table
 
 SOBOL_TABLES = (("S1", "sobol_first", "first-order Sobol index"),
                 ("ST", "sobol_total", "total Sobol index"),
@@ -93,8 +94,9 @@ def sensitivity_tables(kind: str, values: np.ndarray, outputs: dict[str, np.ndar
 
 # ------------------------------------------------------------------ text summary
 def summary(path: Path) -> str:
-    """P5/P50/P95 of every scalar output (converged cases) and the rank correlations,
-    per operating point."""
+    """P5/P50/P95 of every scalar output (converged cases) and the rank correlations per
+    operating point (tables wrapped into blocks of at most summary_table.MAX_WIDTH
+    columns)."""
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -106,12 +108,12 @@ def summary(path: Path) -> str:
         for j, point in enumerate(f["point"].asstr()[()]):
             lines += ["", f"Spearman rank correlation [1] at {point} (rows: outputs, columns: "
                       "parameters; -: output or parameter constant)"]
-            lines += _table(["output", *params],
-                            _index_rows(names, f["spearman"][j], "+.3f"))
+            lines += wrapped_table(["output", *params],
+                                   _index_rows(names, f["spearman"][j], "+.3f"))
             if "sobol_total" in f:
                 lines += ["", f"Sobol total index [1] at {point}"]
-                lines += _table(["output", *params],
-                                _index_rows(names, f["sobol_total"][j], ".3f"))
+                lines += wrapped_table(["output", *params],
+                                       _index_rows(names, f["sobol_total"][j], ".3f"))
     return "\n".join(lines)
 
 
@@ -135,21 +137,9 @@ def _percentile_table(f) -> list[str]:
                 where = f" @{p}" if len(points) > 1 else ""
                 rows.append([n + label + where, o.attrs["units"], *(f"{v:.5g}" for v in q),
                              str(y.size)])
-    return _table(["output", "unit", "P5", "P50", "P95", "converged cases"], rows)
+    return wrapped_table(["output", "unit", "P5", "P50", "P95", "converged cases"], rows)
 
 
 def _index_rows(names, table: np.ndarray, fmt: str) -> list[list[str]]:
     return [[o, *(format(v, fmt) if np.isfinite(v) else "-" for v in r)]
             for o, r in zip(names, table)]
-
-
-def _table(heads, rows) -> list[str]:
-    widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h)
-              for j, h in enumerate(heads)]
-    out = ["  ".join(h.ljust(w) if j == 0 else h.rjust(w) for j, (h, w) in
-                     enumerate(zip(heads, widths)))]
-    out.append("-" * len(out[0]))
-    for r in rows:
-        out.append("  ".join(v.ljust(w) if j == 0 else v.rjust(w) for j, (v, w) in
-                             enumerate(zip(r, widths))))
-    return out

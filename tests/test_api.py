@@ -33,10 +33,10 @@ def _cli(capsys, argv):
 def test_numpy_overrides_give_the_cases_of_the_cli_sets(two_points):
     typed = rs.load_cases(two_points, overrides={"rings.CR.end_gap": np.float64(0.35e-3),
                                                  "numerics.max_cycles": np.int64(7),
-                                                 "oil": "0W20"})
+                                                 "numerics.physics": "gas_flow"})
     from ringsim_ti.case import resolve_cases
     texts = resolve_cases(two_points, ["rings.CR.end_gap=0.35e-3", "numerics.max_cycles=7",
-                                       "oil=0W20"])
+                                       "numerics.physics=gas_flow"])
     assert typed == texts
     assert typed[0].rings["CR"].end_gap == 0.35e-3 and typed[0].numerics.max_cycles == 7
 
@@ -152,3 +152,16 @@ def test_open_store_refuses_other_versions_and_foreign_files(tmp_path, two_point
     text.write_text("hello")
     with pytest.raises(InputError, match="not an HDF5 file"):
         rs.open_store(text)
+
+
+def test_an_unused_override_is_the_cli_error_or_a_warning(capsys, two_points, tmp_path):
+    over = {"rings.CR.tangential_force": np.float64(12.0)}    # the gas flow does not read it
+    with pytest.raises(InputError) as exc:
+        rs.load_cases(two_points, overrides=over)
+    code, _, err = _cli(capsys, ["run", str(two_points), "--set",
+                                 "rings.CR.tangential_force=12.0", "-o", str(tmp_path / "x.h5")])
+    assert code == 2 and err.strip() == f"ringsim: error: {exc.value.message()}"
+    assert 'not read by numerics.physics = "gas_flow" (used by "ring_pack")' in err
+    with pytest.warns(UserWarning, match="accepted"):
+        cases = rs.load_cases(two_points, overrides=over, allow_unused=True)
+    assert cases[0].rings["CR"].tangential_force == 12.0

@@ -167,14 +167,18 @@ def test_grid_design_full_factorial(base, tmp_path):
     lower = 0.35e-3
     upper = 0.55e-3
     """
-    study = load_study(write_study(tmp_path, base, body))
+    # roughness is not read by the gas flow: refused unless allowed (then a warning)
+    with pytest.raises(InputError, match="liner.surface.sigma.*--allow-unused"):
+        load_study(write_study(tmp_path, base, body))
+    study = load_study(write_study(tmp_path, base, body), allow_unused=True)
+    assert len(study.warnings) == 1 and "liner.surface.sigma" in study.warnings[0]
     expected = [(s, g) for s in (0.2e-6, 0.5e-6) for g in (0.35e-3, 0.45e-3, 0.55e-3)]
     np.testing.assert_allclose(study.values, expected, rtol=1e-15)
     out = tmp_path / "grid.h5"
     run_study(study, out)
     with h5py.File(out) as f:
         bb = f["blowby"][()]
-    # roughness does not enter the gas flow (yet): equal rows for equal SR gaps
+    # roughness does not enter the gas flow: equal rows for equal SR gaps
     assert np.array_equal(bb[:3], bb[3:])
     assert len(set(bb[:3])) == 3
 
@@ -194,7 +198,7 @@ def test_saltelli_study_writes_sobol_indices(base, tmp_path):
     lower = 9.0
     upper = 13.0
     """
-    study = load_study(write_study(tmp_path, base, body))
+    study = load_study(write_study(tmp_path, base, body), allow_unused=True)
     assert study.n_samples == 4 * (2 + 2)
     out = tmp_path / "salt.h5"
     run_study(study, out)
@@ -354,13 +358,15 @@ def check_bad(base, tmp_path, capsys, body, field, words):
 
 
 def test_example_study_files_load():
+    from ringsim_ti.case import resolve_cases
+
     tol = load_study(ROOT / "cases" / "ea111" / "tolerance_study.toml")
-    assert tol.operating_points == [POINT] and tol.n_samples == 256
-    assert len(tol.parameters) == 8
+    assert tol.operating_points == [POINT] and tol.n_samples == 32 and tol.warm_start
+    assert len(tol.parameters) == 9
+    assert resolve_cases(tol.base)[0].numerics.physics == "ring_pack"
     scan = load_study(ROOT / "cases" / "ea111" / "roughness_scan.toml")
     assert scan.kind == "grid" and scan.n_samples == 5 * 5 * 3 * 2
-    rp = load_study(ROOT / "cases" / "ea111" / "ring_pack_tolerance_study.toml")
-    assert rp.operating_points == [POINT] and rp.n_samples == 32 and len(rp.parameters) == 4
+    assert resolve_cases(scan.base)[0].numerics.physics == "ring_pack"
 
 
 def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys):

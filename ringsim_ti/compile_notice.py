@@ -31,9 +31,10 @@ from .runtime import cache_dir
 # 2-core x64 development machine (Taichi 1.7.4, shared, load average ~4), 2026-12-15:
 #   gas flow:  cold 3.52 / 3.51 / 3.68 s, warm 1.55 / 1.64 / 2.38 s -> ~2 s
 #   ring pack: cold 100.5 s, warm 6.1 s -> ~94 s (213.7 s cold while tests ran beside it)
+#   film (`ringsim film`, the steady film solve): cold 32.5 s, warm 1.9 s -> ~30 s
 # GPU backends compile differently (CUDA: LLVM -> PTX, slower for the big ring-pack
 # kernel); not measured here (no GPU), so the CPU figures are shown for every arch.
-COMPILE_S = {"gas": 2, "ring_pack": 95}
+COMPILE_S = {"gas": 2, "ring_pack": 95, "film": 30}
 
 # the kernel modules whose kernels (and the functions they inline) each set compiles
 KERNEL_FILES = {
@@ -41,6 +42,7 @@ KERNEL_FILES = {
     "ring_pack": ("ring_pack.py", "gasflow.py", "gas_layout.py", "kinematics.py", "consumption.py",
                   "equilibrium.py", "contact.py", "reynolds.py", "flow_factors.py",
                   "oil_transport.py"),
+    "film": ("equilibrium.py", "contact.py", "reynolds.py", "flow_factors.py"),
 }
 
 
@@ -82,6 +84,18 @@ def announce_if_cold(cases, taichi_arch: str, stream=None) -> Path | None:
     print(f"ringsim: compiling kernels (first run on this machine, about "
           f"{COMPILE_S[kind]} s; cached in {cache_dir()})", file=stream or sys.stderr,
           flush=True)
+    return stamp
+
+
+def announce_film_if_cold(stream=None) -> Path | None:
+    """The notice for ``ringsim film`` (its own kernel set, on the CPU)."""
+    from .archprobe import resolve_arch
+
+    stamp = stamp_path("film", "", resolve_arch("cpu"))
+    if stamp.exists():
+        return None
+    print(f"ringsim: compiling kernels (first run on this machine, about {COMPILE_S['film']} "
+          f"s; cached in {cache_dir()})", file=stream or sys.stderr, flush=True)
     return stamp
 
 

@@ -238,10 +238,14 @@ def add_film_parser(subparsers):
 
 def run_film(args) -> int:
     """Run the ``film`` subcommand: solve, print a table (or JSON); exit status 0, 1 if unconverged."""
+    from .compile_notice import announce_film_if_cold, mark_compiled
+
+    stamp = announce_film_if_cold()
     r = solve_film(args.ring_height, args.crown_height, args.speed, args.load, args.viscosity,
                    offset=args.offset, oil_film=args.oil_film, smooth=args.smooth,
                    pair=None if args.smooth else (args.pair or DEFAULT_PAIR), nodes=args.nodes,
                    p_left=args.p_left, p_right=args.p_right)
+    mark_compiled(stamp)
     vals = {k: float(r[k]) for k in RESULT_KEYS}
     if args.json:
         doc = dict(vals)

@@ -46,3 +46,19 @@ def test_stamp_follows_arch_and_kernel_set(tmp_path, monkeypatch):
     assert gas != compile_notice.stamp_path("ring_pack", "i0d0", "cpu")
     compile_notice.mark_compiled(gas)
     assert compile_notice.announce_if_cold(cases, "cpu") is None     # warm: silent
+
+
+def test_film_says_once_that_it_compiles(tmp_path, monkeypatch, capsys):
+    """`ringsim film` has its own kernel set: the notice until its stamp exists."""
+    from ringsim_ti.cli import main
+
+    stamp = tmp_path / "film-stamp"
+    monkeypatch.setattr(compile_notice, "stamp_path", lambda kind, sw, arch: stamp)
+    argv = ["film", "--ring-height", "1.2e-3", "--crown-height", "1.8e-6", "--speed", "10",
+            "--load", "300", "--viscosity", "0.008"]
+    assert main(argv) == 0
+    first = capsys.readouterr().err
+    assert first.startswith(f"{NOTICE}{compile_notice.COMPILE_S['film']} s; cached in ")
+    assert stamp.exists()
+    assert main(argv) == 0
+    assert NOTICE not in capsys.readouterr().err

@@ -6,7 +6,9 @@
 | traces    | cylinder-pressure trace files                                     |
 | batch     | cases -> structure-of-arrays kernel inputs (leading axis = case)  |
 | solver    | cycle driver: lock-step cycles until each case is periodic        |
-| results   | store variables and the summary table                             |
+| results   | store variables of a run                                          |
+| summary_table | the printed run summary (120 columns)                         |
+| field_physics | which fields each physics reads; unused settings are errors   |
 | store     | HDF5 result stores (netCDF-style, atomic writes)                  |
 | plots     | PNG plots of a store                                              |
 | cli       | the ``ringsim`` command                                           |

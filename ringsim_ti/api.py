@@ -79,7 +79,7 @@ def _check_unused(cases, sets: list[str], allow_unused: bool) -> None:
     InputError (the CLI's message), or with ``allow_unused`` a Python warning."""
     import warnings
 
-    from .case import check_unused
+    from .field_physics import check_unused
 
     for message in check_unused(cases, sets, "--set", allow_unused):
         warnings.warn(message, stacklevel=3)

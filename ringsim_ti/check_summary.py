@@ -10,7 +10,8 @@ import textwrap
 
 import numpy as np
 
-from .case import Case, field_physics
+from .case import Case
+from .field_physics import field_physics
 from .summary_table import MAX_WIDTH
 
 PHYSICS_TEXT = {"ring_pack": "the coupled ring pack: gas flow, lubrication, friction, fmep, "

@@ -72,7 +72,8 @@ def prepare_run(case: Path, sets: list[str], output: Path | None, force: bool,
     output None: not checked (``check`` without ``-o``). A --set of a field the
     selected physics does not read is an InputError (allow_unused: a warning)."""
     from .batch import check_batch
-    from .case import check_unused, resolve_cases
+    from .case import resolve_cases
+    from .field_physics import check_unused
     from .outpath import check_output_path, refuse_inputs_as_output
 
     cases = resolve_cases(case, sets)

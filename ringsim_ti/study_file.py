@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import (Case, read_toml, resolve_cases, selected_physics,
-                   unused_error, unused_message)
+from .case import Case, read_toml, resolve_cases
+from .field_physics import selected_physics, unused_error, unused_message
 from .errors import InputError
 from .sampling import DESIGNS, Distribution, design_rows, parse_distribution, sample_table
 from .study_memory import check_design_fits
@@ -206,7 +206,7 @@ def load_study(path, samples: int | None = None, seed: int | None = None,
 def unused_parameters(file: str, parameters: list[Parameter], cases: list[Case],
                       allow_unused: bool = False) -> list[str]:
     """InputError for the first parameter the cases' numerics.physics does not read
-    (ringsim_ti.case.FIELD_PHYSICS); allow_unused: the messages instead."""
+    (ringsim_ti.field_physics.FIELD_PHYSICS); allow_unused: the messages instead."""
     physics = selected_physics(cases)
     out = []
     for prm in parameters:

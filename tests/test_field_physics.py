@@ -1,4 +1,4 @@
-"""Which fields each physics reads (ringsim_ti.case.FIELD_PHYSICS), held to the code.
+"""Which fields each physics reads (ringsim_ti.field_physics.FIELD_PHYSICS), held to the code.
 
 Every field the table declares unused by the gas flow is changed, one case each, in one
 two-cycle gas-flow batch of the EA111 full-load point: the gas-flow results stay
@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from ringsim_ti import cli
-from ringsim_ti.case import (FIELD_PHYSICS, Case, check_unused, field_physics, field_reference,
-                             resolve_cases)
+from ringsim_ti.case import Case, field_reference, resolve_cases
+from ringsim_ti.field_physics import FIELD_PHYSICS, check_unused, field_physics
 from ringsim_ti.errors import InputError
 from ringsim_ti.model import run_model
 

@@ -43,7 +43,7 @@ os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY",
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from ringsim_ti.case import field_physics
+from ringsim_ti.field_physics import field_physics
 from ringsim_ti.cli import main
 
 from helpers import EA111, ea111_sections

@@ -182,19 +182,22 @@ def study(path, samples: int | None = None, seed: int | None = None, output=None
 
 
 # ------------------------------------------------------------------ stores
-def open_store(path):
+def open_store(path, group: str | None = None):
     """Open a run or study store as an :class:`xarray.Dataset` with ``case`` indexed by
     its natural keys: (sample, operating_point) in a study store, (engine_speed, load) in
     a run store whose points are unique in them (else case_name), so
-    ``ds.sel(operating_point=...)`` / ``ds.unstack("case")`` work. Refuses a store of
-    another schema version with a one-line :class:`InputError`."""
+    ``ds.sel(operating_point=...)`` / ``ds.unstack("case")`` work. ``group="nominal"``:
+    a study's nominal cases (its base case at each point, a run store). Refuses a store
+    of another schema version with a one-line :class:`InputError`."""
     import xarray as xr
 
     path = Path(path)
     _check_version(path)
-    ds = xr.open_dataset(path, engine="h5netcdf")
+    if group is not None:
+        _check_group(path, group)
+    ds = xr.open_dataset(path, engine="h5netcdf", group=group)
     keys = ["sample", "operating_point"] if ds.attrs.get("store_kind") == "study" \
-        else ["engine_speed", "load"]
+        and group is None else ["engine_speed", "load"]
     if not _unique_rows(ds, keys):
         keys = ["case_name"]
     return ds.drop_vars("case").set_index(case=keys)
@@ -205,6 +208,16 @@ def _unique_rows(ds, keys: list[str]) -> bool:
         return False
     rows = list(zip(*(ds[k].values.tolist() for k in keys)))
     return len(set(rows)) == len(rows)
+
+
+def _check_group(path: Path, group: str) -> None:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        groups = [k for k, v in f.items() if isinstance(v, h5py.Group) and k != "bookkeeping"]
+    if group not in groups:
+        raise InputError(str(path), "group", group, "not in the store",
+                         ", ".join(groups) if groups else "none (the store has no groups)")
 
 
 def _check_version(path: Path) -> None:

@@ -79,6 +79,7 @@ class StudyView:
         self.kind = design_kind(ds)
         self.n_samples = int(ds.attrs.get("samples", len(self.params[0].values) //
                                           max(1, len(self.points)))) if self.params else 0
+        self.nominal_run = _nominal_run(path)
 
     def outputs(self) -> list[str]:
         """Scalar output labels: the ``output`` coordinate, else the flagged variables."""
@@ -101,9 +102,13 @@ class StudyView:
         idx = list(strings(self.ds, dim)).index(sub.rstrip("]"))
         return var.values[:, idx].astype(float), units(self.ds, name)
 
-    def nominal(self, y: np.ndarray, point: str) -> tuple[float, str]:
-        """Value at the sample nearest the parameters' nominal values (distance in units of
-        each parameter's sampled spread), and its label; NaN when no nominal is recorded."""
+    def nominal(self, label: str, y: np.ndarray, point: str) -> tuple[float, str]:
+        """The nominal case's value (the store's ``nominal`` group), else the value at the
+        sample nearest the parameters' nominal values (distance in units of each
+        parameter's sampled spread), and its label; NaN when neither is recorded."""
+        value = self._nominal_value(label, point)
+        if value is not None:
+            return value, "nominal case"
         use = [p for p in self.params if np.isfinite(p.nominal)]
         m = np.flatnonzero((self.point == point) & self.ok & np.isfinite(y))
         if not use or m.size == 0:
@@ -111,6 +116,33 @@ class StudyView:
         z = np.stack([(p.values[m] - p.nominal) / (np.std(p.values[m]) or 1.0) for p in use])
         k = m[np.argmin((z ** 2).sum(axis=0))]
         return float(y[k]), "sample nearest the nominal"
+
+
+    def _nominal_value(self, label: str, point: str) -> float | None:
+        run = self.nominal_run
+        name, _, sub = label.partition("[")
+        if run is None or name not in run or point not in list(strings(run, "case_name")):
+            return None
+        row = list(strings(run, "case_name")).index(point)
+        var = run[name]
+        if not sub:
+            return float(var.values[row])
+        dim = [d for d in var.dims if d != "case"][0]
+        return float(var.values[row, list(strings(run, dim)).index(sub.rstrip("]"))])
+
+
+def _nominal_run(path: str):
+    """The store's nominal cases (group ``nominal``, a run store), None if it has none."""
+    import h5py
+    import xarray as xr
+
+    try:
+        with h5py.File(path, "r") as f:
+            if "nominal" not in f:
+                return None
+        return xr.open_dataset(path, engine="h5netcdf", group="nominal").load()
+    except (OSError, ValueError, TypeError):
+        return None
 
 
 def _bins(n: int) -> int:
@@ -140,7 +172,7 @@ def histograms(view: StudyView, out, labels=None) -> None:
             ax.hist(v * f, bins=_bins(v.size), color="0.65")
             for val, ls, t in zip(q, ("--", "-", ":"), ("P5", "P50", "P95")):
                 ax.axvline(val * f, color="C3", ls=ls, lw=1.2, label=t)
-            nom, what = view.nominal(y, point)
+            nom, what = view.nominal(label, y, point)
             if np.isfinite(nom):
                 ax.axvline(nom * f, color="black", lw=1.8, label=what)
             ax.legend(fontsize=7)

@@ -57,6 +57,32 @@ def _chunks(shape: tuple[int, ...], itemsize: int) -> tuple[int, ...] | None:
     return (n,) + tuple(shape[1:])
 
 
+def write_variables(group: h5py.Group, coords: dict[str, Variable],
+                    variables: dict[str, Variable], compression: str | None = "gzip") -> None:
+    """Coordinates (dimension scales) and variables into an HDF5 group (a file's root, or
+    a study store's ``nominal`` group), each described by :func:`describe`."""
+    for name, var in coords.items():
+        data = np.asarray(var.data)
+        ds = group.create_dataset(name, data=data.astype(object) if data.dtype.kind in "UO"
+                                  else data, dtype=STR if data.dtype.kind in "UO" else None)
+        ds.make_scale(name)
+        describe(ds, var)
+    for name, var in variables.items():
+        data = np.asarray(var.data)
+        is_text = data.dtype.kind in "UO"
+        kwargs = {}
+        if data.ndim >= 1 and data.size > 0 and not is_text:
+            kwargs = dict(chunks=_chunks(data.shape, data.dtype.itemsize),
+                          maxshape=(None,) + data.shape[1:])
+            if compression:
+                kwargs.update(compression=compression, shuffle=True)
+        ds = group.create_dataset(name, data=data.astype(object) if is_text else data,
+                                  dtype=STR if is_text else None, **kwargs)
+        for i, dim in enumerate(var.dims):
+            ds.dims[i].attach_scale(group[dim])
+        describe(ds, var)
+
+
 def write_store(path: Path, coords: dict[str, Variable], variables: dict[str, Variable],
                 attrs: dict[str, str], compression: str | None = "gzip") -> Path:
     """Write coordinates, variables and root attributes atomically to ``path``."""
@@ -65,26 +91,7 @@ def write_store(path: Path, coords: dict[str, Variable], variables: dict[str, Va
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         with h5py.File(tmp, "w", libver=("earliest", "v110")) as f:
-            for name, var in coords.items():
-                data = np.asarray(var.data)
-                ds = f.create_dataset(name, data=data.astype(object) if data.dtype.kind in "UO"
-                                      else data, dtype=STR if data.dtype.kind in "UO" else None)
-                ds.make_scale(name)
-                describe(ds, var)
-            for name, var in variables.items():
-                data = np.asarray(var.data)
-                is_text = data.dtype.kind in "UO"
-                kwargs = {}
-                if data.ndim >= 1 and data.size > 0 and not is_text:
-                    kwargs = dict(chunks=_chunks(data.shape, data.dtype.itemsize),
-                                  maxshape=(None,) + data.shape[1:])
-                    if compression:
-                        kwargs.update(compression=compression, shuffle=True)
-                ds = f.create_dataset(name, data=data.astype(object) if is_text else data,
-                                      dtype=STR if is_text else None, **kwargs)
-                for i, dim in enumerate(var.dims):
-                    ds.dims[i].attach_scale(f[dim])
-                describe(ds, var)
+            write_variables(f, coords, variables, compression)
             for key, value in attrs.items():
                 f.attrs[key] = value
         os.replace(tmp, path)

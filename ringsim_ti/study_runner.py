@@ -32,7 +32,7 @@ from .study_lock import StoreLock
 from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 from .study_store import StudyStore
 from .study_summary import sensitivity_tables
-from .study_warm import nominal_warm_start
+from .study_warm import nominal_result, nominal_warm_start
 
 
 @dataclass
@@ -81,7 +81,8 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
         else:
             warm = nominal()
             store = _create(out, study, {**inputs, **warm.attrs()}, base_cases, max_memory,
-                            chunk_samples, traces, _provenance(arch, command))
+                            chunk_samples, traces, _provenance(arch, command),
+                            nominal_result(study, base_cases, warm, arch))
             damaged = []
             chunk_samples = int(store.f.attrs["chunk_samples"])   # as chosen for the memory
         try:
@@ -109,7 +110,7 @@ def _provenance(arch: str, command: str | None) -> dict:
 
 
 def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_memory,
-            chunk_samples, traces: bool, provenance: dict) -> StudyStore:
+            chunk_samples, traces: bool, provenance: dict, nominal=None) -> StudyStore:
     from .results import resolved_toml
     import scipy
 
@@ -130,7 +131,11 @@ def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_m
     variables = {**_sample_rows(study, 0, study.n_samples, by_name),
                  **_case_status(study.n_cases)}
     starts = np.arange(0, study.n_samples, chunk_samples) * P
-    return StudyStore.create(out, study.n_cases, starts, coords, variables, attrs)
+    attrs["nominal"] = ("group 'nominal': the base case at each operating point, run alone"
+                        if nominal is not None else "not run (a coupled study without warm "
+                        "start runs no nominal case)")
+    return StudyStore.create(out, study.n_cases, starts, coords, variables, attrs,
+                             None if nominal is None else nominal.store_contents())
 
 
 STUDY_COORDS = "case_name engine_speed load sample operating_point"

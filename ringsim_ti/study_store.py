@@ -53,7 +53,7 @@ import numpy as np
 from .errors import InputError
 from .outpath import HDF5_SIGNATURE
 from .schema import STORE_VERSION
-from .store import Variable, describe
+from .store import Variable, describe, write_variables
 
 STR = h5py.string_dtype("utf-8")
 DIGEST = h5py.string_dtype("ascii", 64)        # SHA-256, hex
@@ -62,6 +62,7 @@ CHUNK_BYTES = 1 << 20          # ~1 MiB per HDF5 chunk at most (hdf5-notes)
 MAX_CHUNK_ROWS = 65536
 LIBVER = ("earliest", "v110")  # readable by older HDF5 (not the HDF5 2.0 format)
 BOOK = "bookkeeping"           # HDF5 group of the chunk records (not among the data)
+NOMINAL = "nominal"            # HDF5 group: the nominal cases as a run store
 KILL_ENV = "RINGSIM_TI_KILL_AT"
 RESTART = "--force starts the study again in this file, or give another -o"
 
@@ -140,15 +141,22 @@ class StudyStore:
     # ------------------------------------------------------------ open/create
     @classmethod
     def create(cls, path: Path, n_cases: int, chunk_start: np.ndarray, coords: dict[str, Variable],
-               variables: dict[str, Variable], attrs: dict) -> "StudyStore":
+               variables: dict[str, Variable], attrs: dict,
+               nominal: tuple[dict, dict] | None = None) -> "StudyStore":
         """New store: coordinates, the given variables (per-case ones at full length),
-        root attributes and ``chunk_done`` all zero; flushed, synced and renamed to
+        root attributes and ``chunk_done`` all zero, and the nominal cases' run-store
+        (coords, variables) in the group ``nominal``; flushed, synced and renamed to
         ``path`` before any case runs."""
         path = Path(path)
         tmp = creating_path(path)
         with h5py.File(tmp, "w", libver=LIBVER) as f:
             store = cls(f, tmp)
             store._layout(n_cases, np.asarray(chunk_start, np.int64), coords, variables)
+            if nominal is not None:
+                group = f.create_group(NOMINAL)
+                group.attrs["long_name"] = ("the study's base case at each operating point "
+                                            "(no --set), run alone: a run store")
+                write_variables(group, *nominal, compression=None)
             for key, value in attrs.items():
                 f.attrs[key] = value
             f.attrs["complete"] = 0

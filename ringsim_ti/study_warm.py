@@ -28,11 +28,12 @@ class StudyWarmStart:
     """The warm states of a study by operating point (empty when off) and their record."""
 
     def __init__(self, enabled: bool, reason: str, states: dict | None = None,
-                 nominal=None):
+                 nominal=None, result=None):
         self.enabled = enabled
         self.reason = reason
         self.states = states or {}
         self.nominal = nominal or {}
+        self.result = result          # the nominal run's ModelResult (None: not run)
 
     def for_cases(self, cases) -> list | None:
         """The start state of each case (None: cold), None when warm start is off."""
@@ -87,4 +88,20 @@ def nominal_warm_start(study, base_cases, arch: str = "cpu") -> StudyWarmStart:
     nominal = {c.name: {"cycles": int(res.cycles[i]), "status": res.status[i],
                         "used": states[i] is not None} for i, c in enumerate(cases)}
     return StudyWarmStart(True, "[design] warm_start = true",
-                          {c.name: s for c, s in zip(cases, states) if s is not None}, nominal)
+                          {c.name: s for c, s in zip(cases, states) if s is not None}, nominal,
+                          res)
+
+
+def nominal_result(study, base_cases, warm: StudyWarmStart, arch: str = "cpu"):
+    """The nominal cases' ModelResult for the store's ``nominal`` group: the warm start's
+    run, or (gas flow alone: a few cycles) a run of its own; None for a coupled study
+    without warm start (its nominal run would cost as much as a sample per point)."""
+    if warm.result is not None:
+        return warm.result
+    by_name = {c.name: c for c in base_cases}
+    cases = [by_name[p] for p in study.operating_points]
+    if any(c.numerics.physics != "gas_flow" for c in cases):
+        return None
+    from .model import run_model
+
+    return run_model(cases, arch=arch)

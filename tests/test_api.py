@@ -129,10 +129,24 @@ def test_raw_file_decodes_coordinates_and_keeps_bookkeeping_out(tmp_path):
     first = ds.sel(sample=0)
     assert list(first["operating_point"].values) == list(run["case_name"].values)
     np.testing.assert_array_equal(first["blowby"].values, run["blowby"].values)
+    # the nominal group is the base case run alone, value for value
+    nominal = rs.open_store(tmp_path / "s.h5", group="nominal")
+    base = rs.run(tmp_path / "base.toml")
+    assert list(nominal["case_name"].values) == ["5000rpm_75%", "5000rpm_100%"]
+    for name in ("blowby", "p_interring", "p_interring_max", "mdot_blowby"):
+        np.testing.assert_array_equal(nominal[name].values, base[name].values, err_msg=name)
+    with pytest.raises(InputError, match="group = 'nope': not in the store"):
+        rs.open_store(tmp_path / "s.h5", group="nope")
     # ringsim plot reads the real study store (its tests use synthetic ones)
     assert main(["plot", str(tmp_path / "s.h5"), "-o", str(tmp_path / "plots")]) == 0
     for name in ("hist_blowby.png", "scatter_blowby.png", "hist_parameters.png"):
         assert (tmp_path / "plots" / name).stat().st_size > 5000, name
+    from ringsim_ti.plots_study import StudyView
+    with rs.open_store(tmp_path / "s.h5") as st:
+        view = StudyView(st.reset_index("case"), str(tmp_path / "s.h5"))
+        y, _ = view.output("blowby")
+        value, what = view.nominal("blowby", y, "5000rpm_100%")
+    assert what == "nominal case" and value == float(base["blowby"].values[1])
 
 
 def test_open_store_refuses_other_versions_and_foreign_files(tmp_path, two_points):

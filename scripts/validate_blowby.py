@@ -43,6 +43,9 @@ def measured_table(path: Path = MEASURED_CSV) -> tuple[list[int], dict, float]:
 
 SPEEDS, MEASURED, METER_ACCURACY = measured_table()
 T_CRIT = stats.t.ppf(1 - 0.05 / 2, df=5)
+# AVL Blow By Meter measuring range (thesis appendix, meter specification: "Measurement
+# Range 3 - 150 l/min"); three of the six 50 % points lie below it
+METER_RANGE_L_MIN = (3.0, 150.0)
 # the validated model: the labyrinth gas flow alone, periodic to 1e-4 (the settings of
 # the calibration; the engine map's own default is the coupled ring pack)
 GAS_FLOW_SETS = ["numerics.physics=gas_flow", "numerics.cycle_tolerance=1e-4",
@@ -96,11 +99,26 @@ def report(computed: dict) -> bool:
         ok &= passed
         print(f"{int(ld * 100):>4}% {np.mean(np.abs(c - m)):10.3f} {t.statistic:7.3f} "
               f"{'yes' if passed else 'NO':>11} {t.pvalue:7.3f}")
+    _in_range_row(computed, 0.50)
     mae = float(np.mean(all_err))
     print(f"\nt_crit (alpha 0.05, two-tailed, 5 dof) = {T_CRIT:.3f}")
     print(f"mean absolute error over the 18 points = {mae:.3f} l/min "
           f"(meter accuracy {METER_ACCURACY} l/min): {'within' if mae <= METER_ACCURACY else 'OUTSIDE'}")
     return ok and mae <= METER_ACCURACY
+
+
+def _in_range_row(computed: dict, ld: float) -> None:
+    """The load's comparison again without the measurements below the meter's range."""
+    m, c = np.array(MEASURED[ld]), np.array(computed[ld])
+    keep = (m >= METER_RANGE_L_MIN[0]) & (m <= METER_RANGE_L_MIN[1])
+    if keep.all() or keep.sum() < 2:
+        return
+    t = stats.ttest_rel(c[keep], m[keep])
+    t_crit = stats.t.ppf(1 - 0.05 / 2, df=int(keep.sum()) - 1)
+    print(f"{int(ld * 100):>4}% {np.mean(np.abs(c[keep] - m[keep])):10.3f} {t.statistic:7.3f} "
+          f"{'yes' if abs(t.statistic) < t_crit else 'NO':>11} {t.pvalue:7.3f}   only the "
+          f"{int(keep.sum())} points within the meter's range {METER_RANGE_L_MIN[0]:g}-"
+          f"{METER_RANGE_L_MIN[1]:g} l/min (t_crit {t_crit:.3f}, {int(keep.sum()) - 1} dof)")
 
 
 def main() -> int:

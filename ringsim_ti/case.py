@@ -917,7 +917,7 @@ def _toml_value(v) -> str:
 
 
 def field_reference() -> list[tuple[str, str, str, str, str]]:
-    """(path, unit, default, allowed, description) for every case-file field (README)."""
+    """(path, unit, default, allowed, description) for every case-file field (docs/case-files.md)."""
     rows = []
 
     def walk(cls, prefix):

@@ -273,7 +273,7 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     # start: the supply film below the oil ring's lowest edge at TDC (the nodes the
     # TDC reset restores), a clean liner above it, where only the rings bring oil.
     # A liner flooded everywhere at the start put several EA111 points on long
-    # transients or on a second, period-2 state (README, cases/ea111)
+    # transients or on a second, period-2 state (docs/limitations.md, cases/ea111/README.md)
     liner_film = np.where(own & (z > z_low[:, None]), supply[:, None], 0.0)
     face_state = np.zeros((B, F, rp.N_FACE_STATE))
     face_state[:, :, rp.FS_H] = 2.0e-6            # start of the first cycle's Newton

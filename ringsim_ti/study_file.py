@@ -24,7 +24,7 @@ STUDY_KEYS = ("base", "operating_points", "design", "parameters", "meta")
 DESIGN_KEYS = ("kind", "samples", "seed", "levels", "warm_start")
 DEFAULT_SEED = 0
 # coupled ring pack: start each sample from its nominal case's converged state
-# (ringsim_ti.warm_start); measured on the EA111 tolerance study (README, Studies)
+# (ringsim_ti.warm_start); measured on the EA111 tolerance study (docs/studies.md, Warm start)
 DEFAULT_WARM_START = True
 
 

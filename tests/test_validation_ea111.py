@@ -1,6 +1,6 @@
 """Validation against the measured EA111 blow-by (thesis Table 5).
 
-The flank seal gap is calibrated on the 100 % load points (see README); these tests
+The flank seal gap is calibrated on the 100 % load points (docs/validation.md); these tests
 hold the model to the measurement where the acceptance figures say it must agree,
 and to the physical trends. The part-load paired t-tests are reported by
 scripts/validate_blowby.py (they do not pass yet: see cases/ea111/README.md)."""

@@ -15,7 +15,7 @@ ringsim_ti/acceleration.py) a change of tol per cycle leaves up to tol lambda /
 (1 - lambda) ~ 20 tol to go, so each run is within ~2 % (films, fmep) of the limit
 cycle and its LOC within ~oil_tolerance: two runs from different starts may differ
 by twice that. WARM_TOL = 2 % (fmep per ring HD / CT, minimum films, blow-by) and
-4 % (LOC) are those bounds; the measured differences are far below (README, Studies).
+4 % (LOC) are those bounds; the measured differences are far below (docs/studies.md, Warm start).
 """
 import dataclasses
 import json

@@ -54,15 +54,19 @@ def warn_stderr(line: str) -> None:
 def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = False,
               max_memory: int | None = None, chunk_samples: int | None = None,
               traces: bool = False, arch: str = "cpu", quiet: bool = True, log=None,
-              warn=warn_stderr, command: str | None = None) -> StudyOutcome:
+              warn=warn_stderr, command: str | None = None, shards=None,
+              chunk_cap: int | None = None) -> StudyOutcome:
     """Run (or continue) a study into the store ``out``; returns counts and timing.
 
     ``force`` replaces an existing file; ``log`` (a line -> None) gets a line per chunk;
     ``warn`` gets the damaged-chunk reports of a resume (default: stderr); ``command``:
-    the command line the store records (default: this process's)."""
+    the command line the store records (default: this process's). ``shards``: where the
+    chunks are computed, a callable ``shards(jobs, progress)`` yielding ``(k, (coords,
+    variables))`` per finished chunk in any order (ringsim_ti.study_dask); None: here, in
+    order. ``chunk_cap``: at most this many samples per chunk when the memory budget
+    chooses the chunk size (a new store without ``chunk_samples``)."""
     from .archprobe import resolve_arch
     from .batch import check_study
-    from .model import run_model
 
     t0 = time.perf_counter()
     resolve_arch(arch)            # an arch this machine lacks: InputError before the store
@@ -81,13 +85,13 @@ def run_study(study: Study, out: Path, *, resume: bool = False, force: bool = Fa
         else:
             warm = nominal()
             store = _create(out, study, {**inputs, **warm.attrs()}, base_cases, max_memory,
-                            chunk_samples, traces, _provenance(arch, command))
+                            chunk_samples, traces, _provenance(arch, command), chunk_cap)
             damaged = []
             chunk_samples = int(store.f.attrs["chunk_samples"])   # as chosen for the memory
         try:
             n_chunks = store.n_chunks
-            n_failed, chunks_run = _run_chunks(store, study, traces, arch, quiet, log, run_model,
-                                               warm, {c.name: c for c in base_cases})
+            jobs = ChunkJobs(study, traces, arch, warm, {c.name: c for c in base_cases})
+            n_failed, chunks_run = _run_chunks(store, jobs, quiet, log, shards or _here)
             _finish(store, study)
         finally:
             store.close()
@@ -109,7 +113,7 @@ def _provenance(arch: str, command: str | None) -> dict:
 
 
 def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_memory,
-            chunk_samples, traces: bool, provenance: dict) -> StudyStore:
+            chunk_samples, traces: bool, provenance: dict, chunk_cap=None) -> StudyStore:
     from .results import resolved_toml
     import scipy
 
@@ -119,6 +123,7 @@ def _create(out: Path, study: Study, inputs: dict, base_cases: list[Case], max_m
         per_case = max(case_bytes(by_name[o]) for o in study.operating_points)
         chunk_samples = chunk_samples_for(max_memory or default_max_memory(), per_case, P,
                                           study.n_samples)
+        chunk_samples = min(chunk_samples, chunk_cap or chunk_samples)
     attrs = {**provenance, "title": "ringsim-ti study", **inputs,
              "resolved_base_cases_toml": resolved_toml(base_cases),
              "chunk_samples": int(chunk_samples), "traces": int(traces),
@@ -232,48 +237,81 @@ def _check_samples(store: StudyStore, study: Study, damaged: list[int]) -> None:
 
 
 # ------------------------------------------------------------------ chunks
-def _run_chunks(store: StudyStore, study: Study, traces, arch, quiet, log, run_model, warm,
-                base: dict[str, Case]):
-    """Run every chunk not done; returns (failed cases in the store, chunks run now)."""
+@dataclass
+class ChunkJobs:
+    """What computing any chunk needs (picklable: a cluster ships it to its workers):
+    the study, traces on/off, the arch, the warm start, the base cases by name, and
+    the chunks to compute as (k, first case, end case)."""
+    study: Study
+    traces: bool
+    arch: str
+    warm: object                   # study_warm.StudyWarmStart
+    base: dict
+    todo: list = None
+
+
+def _run_chunks(store: StudyStore, jobs: ChunkJobs, quiet, log, shards):
+    """Run every chunk not done, writing each as it comes from ``shards``; returns
+    (failed cases in the store, chunks run now)."""
+    study = jobs.study
     done = store.chunk_done()
     rows = store.case_mask(done)
     progress = _Progress(study.n_cases, store.n_chunks, quiet)
     progress.add(int(rows.sum()), store.read("converged")[rows],
                  store.read("status_reason")[rows])
-    todo = np.flatnonzero(~done)
+    jobs.todo = [(int(k), *store.rows(int(k))) for k in np.flatnonzero(~done)]
     try:
-        for k in todo:
-            _run_chunk(store, study, int(k), traces, arch, progress, run_model, warm, base)
+        for k, (coords, variables) in shards(jobs, progress):
+            store.write_chunk(k, coords, variables)
+            progress.add(len(variables["converged"].data), variables["converged"].data,
+                         variables["status_reason"].data)
             if log is not None:
-                a, b = store.rows(int(k))
+                a, b = store.rows(k)
                 log(f"chunk {k + 1}/{store.n_chunks} written (cases {a}-{b - 1}; "
                     f"{progress.done}/{study.n_cases} cases done, {progress.failed} failed)")
     finally:
         progress.close()
-    return progress.failed, len(todo)
+    return progress.failed, len(jobs.todo)
 
 
-def _run_chunk(store: StudyStore, study: Study, k: int, traces: bool, arch, progress,
-               run_model, warm, base: dict[str, Case]) -> None:
-    a, b = store.rows(k)
+def _here(jobs: ChunkJobs, progress):
+    """The single-process path: every chunk computed in this process, in order."""
+    for k, a, b in jobs.todo:
+        yield k, compute_chunk(jobs, a, b, progress.batch(k))
+
+
+def compute_chunk(jobs: ChunkJobs, a: int, b: int, progress=None) -> tuple[dict, dict]:
+    """(coords, variables) of chunk rows a:b, ready for StudyStore.write_chunk: its valid
+    cases run as one model batch (``progress(n_invalid)``: its run_model callback)."""
+    from .model import run_model
+
+    study = jobs.study
     n = b - a
     P = len(study.operating_points)
     cases, rows, status = _chunk_cases(study, a, b)
     converged, cycles, period, started = (np.zeros(n, np.int32) for _ in range(4))
     coords, variables = {}, {}
     if cases:
-        res = run_model(cases, progress=progress.batch(k, n - len(rows)), arch=arch,
-                        warm=warm.for_cases(cases))
+        res = run_model(cases, progress=progress(n - len(rows)) if progress else None,
+                        arch=jobs.arch, warm=jobs.warm.for_cases(cases))
         status[rows] = np.array(res.status, dtype=object)
         converged[rows] = np.asarray(res.converged).astype(np.int32)
         cycles[rows] = np.asarray(res.cycles).astype(np.int32)
         started[rows] = np.asarray(res.gas.warm_started).astype(np.int32)
-        coords, variables = _batch_variables(res, rows, n, traces)
+        coords, variables = _batch_variables(res, rows, n, jobs.traces)
         period[rows] = variables.pop("period").data[rows]
     variables.update(_case_status(n, converged, cycles, period, status, started))
-    variables.update(_sample_rows(study, a // P, b // P, base))
-    store.write_chunk(k, coords, variables)
-    progress.add(n, converged, status)
+    variables.update(_sample_rows(study, a // P, b // P, jobs.base))
+    return coords, variables
+
+
+def failed_chunk(jobs: ChunkJobs, a: int, b: int, reason: str) -> tuple[dict, dict]:
+    """(coords, variables) of chunk rows a:b whose computation failed: every case status
+    failed with ``reason``, outputs left at their fill values."""
+    P = len(jobs.study.operating_points)
+    variables = _case_status(b - a, reasons=np.full(b - a, reason, dtype=object))
+    variables.update(_sample_rows(jobs.study, a // P, b // P, jobs.base))
+    return {}, variables
 
 
 def _chunk_cases(study: Study, a: int, b: int) -> tuple[list[Case], np.ndarray, np.ndarray]:
@@ -375,8 +413,12 @@ class _Progress:
         self.failed += int(np.count_nonzero(np.asarray(status, dtype=object) != "ok"))
         self._show(self.done, f"converged {self.converged}, failed {self.failed}")
 
-    def batch(self, k: int, n_invalid: int):
-        """The run_model progress callback of chunk k (n_invalid cases did not run)."""
+    def batch(self, k: int):
+        """``f(n_invalid)``: the run_model progress callback of chunk k (n_invalid of its
+        cases did not run)."""
+        return lambda n_invalid: self._batch(k, n_invalid)
+
+    def _batch(self, k: int, n_invalid: int):
         def progress(cycle, n_active, n_conv, n_failed):
             self._show(self.done + n_invalid + n_conv + n_failed,
                        f"converged {self.converged + n_conv}, failed "

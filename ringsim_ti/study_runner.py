@@ -426,6 +426,11 @@ class _Progress:
                        f"cycle {cycle}")
         return progress
 
+    def shards(self, finished: int, total: int, rate: float) -> None:
+        """A cluster's progress: ``finished`` of ``total`` shards done, ``rate`` [cases/s]."""
+        self._show(self.done, f"converged {self.converged}, failed {self.failed}, shards "
+                              f"{finished}/{total}, {rate:.1f} cases/s")
+
     def _show(self, n: int, text: str) -> None:
         self.shown.update(n, text)
 

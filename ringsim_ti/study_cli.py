@@ -43,6 +43,12 @@ def add_study_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--allow-unused", action="store_true",
                    help="accept a parameter the base case's numerics.physics does not read, "
                         "with a warning (default: an error)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="run the chunks as shards on a local Dask cluster of N worker "
+                        "processes (needs the distributed extra)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the chunks as shards on the workers of a running Dask "
+                        "scheduler, e.g. tcp://host:8786 (workers with --nthreads 1)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar or chunk log")
     p.set_defaults(func=run_study_cli)
     return p
@@ -55,13 +61,14 @@ def run_study_cli(args) -> int:
     from .outpath import check_output_path
     from .study_file import load_study
     from .study_memory import parse_bytes
-    from .study_runner import run_study, stored_design
+    from .study_runner import stored_design
     from .study_summary import summary
 
     out = args.output or Path(args.study.stem + ".h5")
     if args.resume and args.force:
         raise InputError("--force", "--force", True, "not together with --resume",
                          "--resume to continue the store, or --force to start it again")
+    runner, cluster = _runner(args)       # bad cluster options refused before any work
     # an existing store is what --resume continues; otherwise it is replaced only by --force
     check_output_path(out, "-o", force=args.force or args.resume, replace_store=False)
     max_memory = parse_bytes(args.max_memory) if args.max_memory is not None else None
@@ -88,10 +95,10 @@ def run_study_cli(args) -> int:
     from .schema import command_line
 
     try:
-        res = run_study(study, out, resume=args.resume, force=args.force, max_memory=max_memory,
-                        chunk_samples=args.chunk_samples, traces=args.traces, arch=args.arch,
-                        quiet=args.quiet, log=log,
-                        command=command_line(getattr(args, "argv", None)))
+        res = runner(study, out, resume=args.resume, force=args.force, max_memory=max_memory,
+                     chunk_samples=args.chunk_samples, traces=args.traces, arch=args.arch,
+                     quiet=args.quiet, log=log, command=command_line(getattr(args, "argv", None)),
+                     **cluster)
     except KeyboardInterrupt:
         print(f"ringsim study: interrupted; {out} holds every finished chunk; continue with "
               f"--resume", file=sys.stderr)
@@ -105,6 +112,25 @@ def run_study_cli(args) -> int:
     if res.chunks_run:             # kernels were compiled (a finished store runs none)
         mark_compiled(stamp)
     return 0 if res.n_failed == 0 else 1
+
+
+def _runner(args):
+    """(run function, its cluster arguments): run_study here, or on a Dask cluster with
+    --workers / --scheduler (ringsim_ti.study_dask)."""
+    if args.workers is None and args.scheduler is None:
+        from .study_runner import run_study
+
+        return run_study, {}
+    if args.workers is not None and args.scheduler is not None:
+        raise InputError("--workers", "--workers", args.workers, "not together with "
+                         "--scheduler", "--workers N for a local cluster, or --scheduler "
+                         "ADDRESS for a running one")
+    if args.workers is not None and args.workers < 1:
+        raise InputError("--workers", "workers", args.workers, "out of range", ">= 1")
+    from .study_dask import _import_distributed, run_study_dask
+
+    _import_distributed("--workers" if args.workers is not None else "--scheduler")
+    return run_study_dask, {"workers": args.workers, "scheduler": args.scheduler}
 
 
 def _announce_if_cold(study, taichi_arch: str):

@@ -108,6 +108,7 @@ def local_cluster(n_workers: int):
 
 
 def _import_distributed(flag: str):
+    """The distributed module; InputError naming ``flag`` when it is not installed."""
     try:
         import distributed
     except ImportError:

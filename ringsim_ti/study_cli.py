@@ -129,7 +129,10 @@ def _runner(args):
         raise InputError("--workers", "workers", args.workers, "out of range", ">= 1")
     from .study_dask import _import_distributed, run_study_dask
 
-    _import_distributed("--workers" if args.workers is not None else "--scheduler")
+    if args.workers is not None:
+        _import_distributed("--workers", args.workers)
+    else:
+        _import_distributed("--scheduler", args.scheduler)
     return run_study_dask, {"workers": args.workers, "scheduler": args.scheduler}
 
 

@@ -80,7 +80,8 @@ class _connect:
         self.cluster = self.client = None
 
     def __enter__(self):
-        distributed = _import_distributed("--scheduler" if self.scheduler else "--workers")
+        distributed = _import_distributed("--scheduler", self.scheduler) if self.scheduler \
+            else _import_distributed("--workers", self.workers)
         if self.scheduler:
             self.client = _client(distributed, self.scheduler)
             return self.client, None           # each worker's Taichi uses its host's cores
@@ -107,13 +108,13 @@ def local_cluster(n_workers: int):
                                         processes=True, dashboard_address=None)
 
 
-def _import_distributed(flag: str):
+def _import_distributed(flag: str, value):
     """The distributed module; InputError naming ``flag`` when it is not installed."""
     try:
         import distributed
     except ImportError:
-        raise InputError(flag, flag.lstrip("-"), "given", "needs Dask distributed, which "
-                         "is not installed", INSTALL) from None
+        raise InputError(flag, flag.lstrip("-"), value, "needs Dask distributed, which is "
+                         "not installed", INSTALL) from None
     return distributed
 
 

@@ -117,3 +117,23 @@ def test_cluster_options_are_checked(reference, monkeypatch, capsys):
                    "which is not installed (allowed pip install \"ringsim-ti[distributed]\" "
                    "(Dask distributed))"]
     assert not out.exists()
+
+
+def test_resume_on_the_cluster_computes_only_the_missing_chunks(reference, cluster):
+    path, ref = reference
+    out = path.parent / "resumed.h5"
+    out.write_bytes(ref.read_bytes())
+    from ringsim_ti.study_store import StudyStore
+
+    store = StudyStore.open(out)
+    try:                                 # chunks 1 and 3 lost: zeroed, not done
+        for k in (1, 3):
+            a, b = store.rows(k)
+            store.f["blowby"][a:b] = 0.0
+        store.forget_chunks([1, 3])
+    finally:
+        store.close()
+    res = run_study_dask(load_study(path), out, scheduler=cluster.scheduler_address,
+                         resume=True)
+    assert (res.chunks_run, res.n_chunks, res.chunk_samples) == (2, 4, CHUNK)
+    assert_same(ref, out)

@@ -44,14 +44,17 @@ INSTALL = 'pip install "ringsim-ti[distributed]" (Dask distributed)'
 
 def run_study_dask(study, out: Path, *, scheduler: str | None = None,
                    workers: int | None = None, retries: int = RETRIES, task=None,
-                   **run_args):
+                   cpu_threads: int | None = None, **run_args):
     """``run_study`` with its chunks computed as shards on a Dask cluster: the scheduler
     at ``scheduler`` or a local cluster of ``workers`` processes. ``task``: the
-    worker-side function (default :func:`compute_shard`, tests wrap it); other
+    worker-side function (default :func:`compute_shard`, tests wrap it); ``cpu_threads``:
+    Taichi's CPU threads per worker (default: the cores / workers of a local cluster,
+    Taichi's own default, every core of its host, for a scheduler's workers); other
     arguments as :func:`ringsim_ti.study_runner.run_study`."""
     from .study_runner import run_study
 
-    with _connect(scheduler, workers) as (client, cpu_threads):
+    with _connect(scheduler, workers) as (client, local_threads):
+        cpu_threads = cpu_threads or local_threads
         n_workers = _check_workers(client, scheduler)
         cap = shard_cap(study, n_workers, run_args.get("traces", False))
         shards = DaskShards(client, retries, cpu_threads, task or compute_shard)

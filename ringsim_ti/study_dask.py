@@ -39,7 +39,7 @@ RETRIES = 2                   # Dask retries of a shard that raises (3 tries in 
 SHARDS_PER_WORKER = 2         # chunk size cap: at least this many shards per worker
 RESULT_BYTES = 256 << 20      # [B] largest shard result with --traces (memory-based bound)
 CONNECT_TIMEOUT_S = 30        # [s] to reach a scheduler and see its first worker
-INSTALL = 'pip install "ringsim-ti[distributed]" (Dask distributed)'
+INSTALL = 'pip install "dask[distributed]" (the distributed extra)'
 
 
 def run_study_dask(study, out: Path, *, scheduler: str | None = None,
@@ -186,8 +186,8 @@ class DaskShards:
         try:
             return fut.result()
         except Exception as exc:          # the shard failed every try: its samples fail
-            reason = (f"failed: shard {k + 1} (cases {a}-{b - 1}) failed on the cluster "
-                      f"after {self.retries + 1} tries: {type(exc).__name__}: {exc}")
+            reason = (f"failed: shard {k + 1} (cases {a}-{b - 1}) failed on the cluster, "
+                      f"retries used up: {type(exc).__name__}: {exc}")
             return failed_chunk(jobs, a, b, reason)
         finally:
             fut.release()

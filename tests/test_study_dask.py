@@ -114,8 +114,8 @@ def test_cluster_options_are_checked(reference, monkeypatch, capsys):
                    "(allowed --workers N for a local cluster, or --scheduler ADDRESS for a "
                    "running one)",
                    "ringsim: error: --workers: workers = 2: needs Dask distributed, "
-                   "which is not installed (allowed pip install \"ringsim-ti[distributed]\" "
-                   "(Dask distributed))"]
+                   "which is not installed (allowed pip install \"dask[distributed]\" (the "
+                   "distributed extra))"]
     assert not out.exists()
 
 

@@ -39,6 +39,7 @@ RETRIES = 2                   # Dask retries of a shard that raises (3 tries in 
 SHARDS_PER_WORKER = 2         # chunk size cap: at least this many shards per worker
 RESULT_BYTES = 256 << 20      # [B] largest shard result with --traces (memory-based bound)
 CONNECT_TIMEOUT_S = 30        # [s] to reach a scheduler and see its first worker
+HEARTBEAT_S = 5.0             # [s] progress refresh while no shard finishes
 INSTALL = 'pip install "dask[distributed]" (the distributed extra)'
 
 
@@ -160,7 +161,8 @@ class DaskShards:
 
     def __call__(self, jobs, progress):
         import time
-        from distributed import as_completed
+
+        import distributed
 
         if not jobs.todo:
             return
@@ -170,13 +172,19 @@ class DaskShards:
                                       retries=self.retries, pure=False,
                                       key=f"ringsim-shard-{k}-{os.getpid()}-{t0}"): (k, a, b)
                    for k, a, b in jobs.todo}
-        cases = 0
+        pending, finished, cases = set(futures), 0, 0
         try:
-            for i, fut in enumerate(as_completed(list(futures)), start=1):
-                k, a, b = futures.pop(fut)
-                yield k, self._outcome(fut, jobs, k, a, b)
-                cases += b - a
-                progress.shards(i, len(jobs.todo), cases / (time.perf_counter() - t0))
+            while pending:
+                try:                       # wakes up every HEARTBEAT_S: elapsed time shown
+                    done, pending = distributed.wait(pending, timeout=HEARTBEAT_S,
+                                                     return_when="FIRST_COMPLETED")
+                except distributed.TimeoutError:
+                    done = set()
+                for fut in done:
+                    k, a, b = futures.pop(fut)
+                    yield k, self._outcome(fut, jobs, k, a, b)
+                    finished, cases = finished + 1, cases + b - a
+                progress.shards(finished, len(jobs.todo), cases / (time.perf_counter() - t0))
         finally:
             self.client.cancel(list(futures))
 

@@ -429,7 +429,7 @@ class _Progress:
     def shards(self, finished: int, total: int, rate: float) -> None:
         """A cluster's progress: ``finished`` of ``total`` shards done, ``rate`` [cases/s]."""
         self._show(self.done, f"converged {self.converged}, failed {self.failed}, shards "
-                              f"{finished}/{total}, {rate:.1f} cases/s")
+                              f"{finished}/{total}, {rate:.3g} cases/s")
 
     def _show(self, n: int, text: str) -> None:
         self.shown.update(n, text)

@@ -9,7 +9,10 @@ budget. A coupled study first runs its nominal cases and starts every sample
 from their converged state (:mod:`ringsim_ti.study_warm`). One writer per store
 (:mod:`ringsim_ti.study_lock`); a resumed study checks its inputs against the
 store's (:mod:`ringsim_ti.study_identity`) and its nominal start, re-verifies
-every finished chunk and recomputes damaged ones.
+every finished chunk and recomputes damaged ones. A chunk's computation
+(:func:`compute_chunk`) is apart from its write: with ``shards``
+(:mod:`ringsim_ti.study_dask`) the chunks run elsewhere, and this process writes each
+as it finishes.
 """
 from __future__ import annotations
 
@@ -247,7 +250,7 @@ class ChunkJobs:
     arch: str
     warm: object                   # study_warm.StudyWarmStart
     base: dict
-    todo: list = None
+    todo: list | None = None
 
 
 def _run_chunks(store: StudyStore, jobs: ChunkJobs, quiet, log, shards):

@@ -10,10 +10,10 @@ Measured in ONE run on ONE machine (ratios of numbers measured side by side):
   (numerics.physics = "gas_flow"), ``--samples`` samples, seed 1.
 * Single process: ``run_study`` into a temporary store (the memory-based chunk size),
   after a 4-sample warm-up study in the same process (ti.init, kernel cache load).
-* Cluster: a LocalCluster of ``--workers`` spawned 1-thread processes (start time
-  reported), a warm-up study of 2 samples per worker, then the same study through
-  ``run_study_dask`` (shards: the chunk size capped at 2 shards per worker; Taichi
-  threads per worker = cores / workers, as ``--workers`` sets them).
+* Cluster: a LocalCluster of ``--workers`` spawned processes of one Dask thread each
+  (start time reported), a warm-up study of 2 samples per worker, then the same study
+  through ``run_study_dask`` (shards: the chunk size capped at 2 shards per worker;
+  Taichi's own CPU thread count per worker, as ``--workers`` leaves it).
   ratio = single-process wall time / cluster wall time (> 1: the cluster is faster).
 * Scheduling overhead per shard = (cluster wall time x workers - the shards'
   compute time in the workers, from Dask's task stream) / shards: worker time not

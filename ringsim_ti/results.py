@@ -52,12 +52,12 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tu
     """(coords, variables) of the result store for one batch (lube: a LubeResult, oil: a
     ConsumptionResult, each or None)."""
     from .friction import piston_motion
-    from .schema import RING_FLANK_FLAGS
-
     ring_names = cases[0].ring_names
     n_rings = len(ring_names)
-    seat = np.zeros((len(cases), n_rings, gas.crank_angle.size), dtype=np.int8)
-    seat[:, : gas.ring_seat.shape[1]] = gas.ring_seat.astype(np.int8)
+    # float: the seating is blended over a force band near the switch (an int8 store read
+    # every blended value as 0); NaN for the rings the gas flow does not seat (oil ring)
+    seat = np.full((len(cases), n_rings, gas.crank_angle.size), np.nan)
+    seat[:, : gas.ring_seat.shape[1]] = gas.ring_seat
     motion = piston_motion(cases, gas.crank_angle)
     coords = {
         "case": Variable(("case",), np.arange(len(cases)), "1", "case index"),
@@ -87,7 +87,9 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tu
                                   "cylinder (+ into the chamber)"),
         "ring_flank": Variable(("case", "ring", "crank_angle"), seat, "1",
                                "groove flank the ring is seated on: +1 lower, -1 upper, "
-                               "0 not modelled (oil ring)", dict(RING_FLANK_FLAGS)),
+                               "between: blended near the switch of the net axial force "
+                               "(tanh over a force band); NaN not modelled (oil ring)",
+                               {"valid_min": -1.0, "valid_max": 1.0}),
         "blowby": Variable(("case",), gas.blowby, "l/min",
                            "engine blow-by at meter conditions (101325 Pa, 293.73 K, "
                            "M = 28.607 g/mol), all cylinders", dict(OUTPUT)),

@@ -28,8 +28,6 @@ CONVERGED_FLAGS = {"flag_values": np.array([0, 1], np.int8),
                    "flag_meanings": "not_converged converged"}
 STATUS_FLAGS = {"flag_values": np.arange(len(STATUS_MEANINGS), dtype=np.int8),
                 "flag_meanings": " ".join(STATUS_MEANINGS)}
-RING_FLANK_FLAGS = {"flag_values": np.array([-1, 0, 1], np.int8),
-                    "flag_meanings": "upper_flank not_modelled lower_flank"}
 
 
 def status_codes(reasons) -> np.ndarray:

@@ -101,10 +101,10 @@ def _gas_traces(w, phi, speed, load):
     w.var("mdot_blowby", ("case", "crank_angle"), 2.0e-4 * load[:, None] * bump, "kg/s")
     w.var("mdot_blowback", ("case", "crank_angle"),
           2.0e-5 * np.exp(-((phi - 500) / 30) ** 2) * np.ones((len(speed), 1)), "kg/s")
-    flank = np.where(np.sin(np.radians(phi))[None, None, :] > 0, 1, -1) * np.ones((len(speed), 3, 1))
-    w.var("ring_flank", ("case", "ring", "crank_angle"), flank.astype(np.int8), "1",
-          flag_values=np.array([-1, 0, 1], np.int8),
-          flag_meanings="upper_flank not_modelled lower_flank")
+    flank = np.tanh(5 * np.sin(np.radians(phi)))[None, None, :] * np.ones((len(speed), 3, 1))
+    flank[:, -1] = np.nan                                   # the oil ring: not modelled
+    w.var("ring_flank", ("case", "ring", "crank_angle"), flank, "1",
+          valid_min=-1.0, valid_max=1.0)
     w.var("piston_position", ("case", "crank_angle"),
           0.04345 * (1 - np.cos(np.radians(phi))) * np.ones((len(speed), 1)), "m")
     w.var("piston_velocity", ("case", "crank_angle"),

@@ -88,7 +88,11 @@ def test_run_store_is_cf_with_case_coordinates_and_flags(two_points):
     assert table.dims == ("engine_speed", "load") and table.shape == (1, 2)
     assert ds.status.attrs["flag_meanings"].split()[0] == "ok"
     assert list(ds.status.values) == [0, 0] and list(ds.status_reason.values) == ["ok", "ok"]
-    assert list(ds.ring_flank.attrs["flag_values"]) == [-1, 0, 1]
+    flank = ds.ring_flank.values
+    assert flank.dtype == np.float64 and np.isnan(flank[:, -1]).all()       # the oil ring
+    assert np.all(np.abs(flank[:, :-1]) <= 1.0)
+    # blended values are kept (an int8 store read them as 0)
+    assert np.any((np.abs(flank[:, :-1]) > 0.01) & (np.abs(flank[:, :-1]) < 0.99))
     s = ds["piston_position"].values
     stroke = rs.load_cases(two_points)[0].engine.stroke
     assert s.min() == pytest.approx(0.0, abs=1e-12) and s.max() == pytest.approx(stroke, rel=1e-9)

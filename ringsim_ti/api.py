@@ -161,22 +161,26 @@ def write_run_store(out: Path, cases: list, result, *, arch: str, command: str,
 # ------------------------------------------------------------------ studies
 def study(path, samples: int | None = None, seed: int | None = None, output=None,
           arch: str = "cpu", resume: bool = False, force: bool = False,
-          allow_unused: bool = False):
+          allow_unused: bool = False, workers: int | None = None,
+          scheduler: str | None = None):
     """Run a study file (into ``output``, or a temporary store); returns its contents as
     an in-memory :class:`xarray.Dataset` (see :func:`open_store`). A varied parameter
-    the selected physics does not read is an InputError (``allow_unused``: a warning)."""
+    the selected physics does not read is an InputError (``allow_unused``: a warning).
+    ``workers`` / ``scheduler``: on a Dask cluster, as ``ringsim study --workers`` /
+    ``--scheduler``."""
     import warnings
 
     from .studies import load_study
-    from .study_runner import run_study
+    from .study_cli import select_runner
 
+    run_study, cluster = select_runner(workers, scheduler)
     st = load_study(Path(path), samples=samples, seed=seed, allow_unused=allow_unused)
     for message in st.warnings:
         warnings.warn(message, stacklevel=2)
     with tempfile.TemporaryDirectory(prefix="ringsim-api-") as tmp:
         out = Path(output) if output is not None else Path(tmp) / "study.h5"
         run_study(st, out, resume=resume, force=force, arch=arch, quiet=True,
-                  command="python: ringsim_ti.studies()")
+                  command="python: ringsim_ti.study()", **cluster)
         with open_store(out) as ds:
             return ds.load()
 

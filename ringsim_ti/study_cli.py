@@ -68,7 +68,7 @@ def run_study_cli(args) -> int:
     if args.resume and args.force:
         raise InputError("--force", "--force", True, "not together with --resume",
                          "--resume to continue the store, or --force to start it again")
-    runner, cluster = _runner(args)       # bad cluster options refused before any work
+    runner, cluster = select_runner(args.workers, args.scheduler)   # refused before any work
     # an existing store is what --resume continues; otherwise it is replaced only by --force
     check_output_path(out, "-o", force=args.force or args.resume, replace_store=False)
     max_memory = parse_bytes(args.max_memory) if args.max_memory is not None else None
@@ -114,26 +114,26 @@ def run_study_cli(args) -> int:
     return 0 if res.n_failed == 0 else 1
 
 
-def _runner(args):
+def select_runner(workers: int | None, scheduler: str | None):
     """(run function, its cluster arguments): run_study here, or on a Dask cluster with
-    --workers / --scheduler (ringsim_ti.study_dask)."""
-    if args.workers is None and args.scheduler is None:
+    --workers / --scheduler (ringsim_ti.study_dask); the CLI and ringsim_ti.study()."""
+    if workers is None and scheduler is None:
         from .study_runner import run_study
 
         return run_study, {}
-    if args.workers is not None and args.scheduler is not None:
-        raise InputError("--workers", "--workers", args.workers, "not together with "
+    if workers is not None and scheduler is not None:
+        raise InputError("--workers", "--workers", workers, "not together with "
                          "--scheduler", "--workers N for a local cluster, or --scheduler "
                          "ADDRESS for a running one")
-    if args.workers is not None and args.workers < 1:
-        raise InputError("--workers", "workers", args.workers, "out of range", ">= 1")
+    if workers is not None and workers < 1:
+        raise InputError("--workers", "workers", workers, "out of range", ">= 1")
     from .study_dask import _import_distributed, run_study_dask
 
-    if args.workers is not None:
-        _import_distributed("--workers", args.workers)
+    if workers is not None:
+        _import_distributed("--workers", workers)
     else:
-        _import_distributed("--scheduler", args.scheduler)
-    return run_study_dask, {"workers": args.workers, "scheduler": args.scheduler}
+        _import_distributed("--scheduler", scheduler)
+    return run_study_dask, {"workers": workers, "scheduler": scheduler}
 
 
 def _announce_if_cold(study, taichi_arch: str):

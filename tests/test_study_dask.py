@@ -16,6 +16,7 @@ import pytest
 from ringsim_ti.schema import STATUS_FAILED, STATUS_OK
 from ringsim_ti.studies import load_study, main as study_main, run_study
 from ringsim_ti.study_dask import compute_shard, local_cluster, run_study_dask
+from helpers import ea111_sections, write_case
 from study_helpers import assert_same, study_file
 
 CHUNK = 3                        # 12 samples in 4 chunks (shards)
@@ -137,3 +138,26 @@ def test_resume_on_the_cluster_computes_only_the_missing_chunks(reference, clust
                          resume=True)
     assert (res.chunks_run, res.n_chunks, res.chunk_samples) == (2, 4, CHUNK)
     assert_same(ref, out)
+
+
+def test_api_study_on_a_local_cluster_equals_the_single_process_study(tmp_path):
+    """ringsim_ti.study(..., workers=2): the store equals the single-process one."""
+    import ringsim_ti as rs
+
+    sections, ops = ea111_sections()
+    write_case(tmp_path, sections, ops[-1:], name="base.toml")
+    study = tmp_path / "s.toml"
+    study.write_text(f'base = "base.toml"\noperating_points = ["{ops[-1]["name"]}"]\n'
+                     '[design]\nkind = "latin_hypercube"\nsamples = 4\nseed = 2\n'
+                     '[parameters."rings.CR.end_gap"]\ndistribution = "uniform"\n'
+                     'lower = 0.2e-3\nupper = 0.4e-3\n')
+    one = rs.study(study, output=tmp_path / "one.h5")
+    two = rs.study(study, output=tmp_path / "two.h5", workers=2)    # 4 shards of 1 sample
+    assert set(one.variables) == set(two.variables)
+    for name in one.variables:           # values equal (the HDF5 chunking differs)
+        a, b = one[name].values, two[name].values
+        assert a.shape == b.shape, name
+        if a.dtype.kind == "f":
+            np.testing.assert_array_equal(a, b, err_msg=name)
+        else:
+            assert (a == b).all(), name

@@ -528,7 +528,7 @@ def print_tables(report: dict) -> None:
             if isinstance(v, dict):
                 print(f"  {k:38} {v['s_per_call']:10.3e} {v['node_updates_per_s']:11.3e} "
                       f"{v['node_updates_per_s'] / r0:15.2f}")
-        best = report["best_coupled"]
+        best = report.get("best_coupled")
         if best:
             print(f"  {'coupled model (best B), whole model':38} {'':>10} "
                   f"{best['node_updates_per_s']:11.3e} {best['node_updates_per_s'] / r0:15.2f}")
@@ -553,9 +553,11 @@ def print_tables(report: dict) -> None:
               f"{s['overhead_per_case_s']:.5f} s/case, "
               f"{s['store_bytes_per_case'] / 1e3:.1f} kB/case")
     print()
-    print(f"batch_gain (coupled)      = {report['batch_gain']:.2f}  "
-          f"(per-case time at B=1 / at best B={report['best_B_coupled']})")
-    print(f"batch_gain_cpu (coupled)  = {report['batch_gain_cpu']:.2f}  (same, process CPU time)")
+    if "batch_gain" in report:
+        print(f"batch_gain (coupled)      = {report['batch_gain']:.2f}  "
+              f"(per-case time at B=1 / at best B={report['best_B_coupled']})")
+        print(f"batch_gain_cpu (coupled)  = {report['batch_gain_cpu']:.2f}  (same, process CPU "
+              "time)")
     print(f"batch_gain_gas            = {report['batch_gain_gas']:.2f}  "
           f"(best B={report['best_B_gas']})")
     print(f"projected_10k_s           = {report['projected_10k_s']:.0f} s "
@@ -569,7 +571,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--gas-batches", type=int, nargs="+", default=[1, 16, 256, 4096])
-    ap.add_argument("--coupled-batches", type=int, nargs="+", default=[1, 16, 256, 1024])
+    ap.add_argument("--coupled-batches", type=int, nargs="*", default=[1, 16, 256, 1024],
+                    help="coupled batch sizes; none (the flag alone): gas flow only, no coupled "
+                         "rows, convergence, memory or store figures")
     ap.add_argument("--cycles", type=int, default=2, help="fixed cycles per coupled case (>= 2)")
     ap.add_argument("--gas-cycles", type=int, default=2, help="fixed cycles per gas case (>= 2)")
     ap.add_argument("--pool", type=int, default=256, help="distinct study samples per batch")
@@ -610,6 +614,8 @@ def main() -> int:
         "cpus": len(os.sched_getaffinity(0))}}
     for phys, sizes, cyc in (("gas", args.gas_batches, args.gas_cycles),
                              ("coupled", args.coupled_batches, args.cycles)):
+        if not sizes:
+            continue
         for B in sorted(sizes):
             log(f"{phys} B={B} x {cyc} cycles ...")
             r = run_worker(phys, B, cyc, args.pool, args.min_cases)
@@ -624,7 +630,8 @@ def main() -> int:
             report["b1_again"][phys] = again
         summarize(report["runs"][phys], again)
     report["memory"] = {p: fit_memory(rows) for p, rows in report["runs"].items() if rows}
-    if args.steady_memory:
+    physics = ["gas"] + (["coupled"] if args.coupled_batches else [])
+    if args.steady_memory and "coupled" in physics:
         # the limit-cycle window (ringsim_ti.periodic) fills one slot per cycle over
         # numerics.max_period cycles; np.zeros pages count only once written, so the
         # 2-cycle batches above show part of it: a converging case holds all of it
@@ -632,13 +639,13 @@ def main() -> int:
         steady = [run_worker("coupled", B, 8, args.pool, 1) for B in (16, 64)]
         report["memory"]["coupled_8_cycles"] = fit_memory(steady)
     log("convergence cycles of the nominal cases ...")
-    report["convergence"] = {p: convergence_cycles(p) for p in ("gas", "coupled")}
-    if args.warm_samples:
+    report["convergence"] = {p: convergence_cycles(p) for p in physics}
+    if args.warm_samples and "coupled" in physics:
         log(f"warm-started cycles of {args.warm_samples} coupled study samples ...")
         report["warm_start"] = warm_cycles(args.warm_samples)
     log("store overhead (end-to-end studies) ...")
     report["store"] = {p: store_overhead(p, args.study_samples, f)
-                       for p, f in (("gas", 16), ("coupled", 2))}
+                       for p, f in (("gas", 16), ("coupled", 2)) if p in physics}
     log("NumPy / Taichi reference film pass ...")
     nodes = int(report["runs"]["coupled"][0].get("film_nodes", 101)) \
         if report["runs"]["coupled"] else 101
@@ -648,7 +655,7 @@ def main() -> int:
         return max(rows, key=lambda r: r["case_cycles_per_s"]) if rows else None
 
     proj = {}
-    for phys in ("gas", "coupled"):
+    for phys in physics:
         b = best(report["runs"][phys])
         has1 = any(r["B"] == 1 for r in report["runs"][phys])
         report[f"best_{phys}"] = b
@@ -674,7 +681,7 @@ def main() -> int:
             "model_s": model_s, "store_overhead_s": 10000 * over + fixed}
         report[f"case_cycles_per_s_{phys}"] = {str(r["B"]): r["case_cycles_per_s"]
                                                for r in report["runs"][phys]}
-    report["projected_10k_s"] = proj["coupled"]
+    report["projected_10k_s"] = proj.get("coupled", float("nan"))
     report["projected_10k_gas_s"] = proj["gas"]
     report["formula"] = ("projected_10k = (10000 x cycles_to_converge + nominal_cycles_once)"
                          " / case_cycles_per_s(best B) + 10000 x store_overhead_per_case_s + "

@@ -480,6 +480,17 @@ def summarize(rows: list[dict], again: dict | None = None) -> None:
             r["node_updates_per_s"] = r["node_updates"] / r["wall_s"]
 
 
+def dask_row(samples: int, workers: int) -> dict:
+    """scripts/bench_dask.py's measurement (its own process: a Dask cluster beside this
+    process's Taichi runtime would share its cores), as a dict."""
+    with tempfile.TemporaryDirectory(prefix="bench_dask_row_") as tmp:
+        out = Path(tmp) / "dask.json"
+        subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_dask.py"), "--samples",
+                        str(samples), "--workers", str(workers), "--json", str(out)],
+                       check=True, stdout=subprocess.DEVNULL)
+        return json.loads(out.read_text())
+
+
 def print_tables(report: dict) -> None:
     print()
     hdr = (f"{'physics':8} {'B':>5} {'case-cyc':>8} {'wall[s]':>8} {'cpu[s]':>8} "
@@ -589,6 +600,10 @@ def main() -> int:
                          "window full; ~1 min)")
     ap.add_argument("--quick", action="store_true",
                     help="gas 1 16 256, coupled 1 4 16, study 4 samples (~2-3 min)")
+    ap.add_argument("--dask-samples", type=int, default=0,
+                    help="also time a gas-flow study of this many samples on 1 process vs a "
+                         "local Dask cluster (scripts/bench_dask.py; the issue's row: 2048)")
+    ap.add_argument("--dask-workers", type=int, default=2)
     ap.add_argument("--json", type=Path, help="write every number here")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -689,6 +704,10 @@ def main() -> int:
                          "coupled with warm start: cycles_to_converge = mean cycles of the "
                          "warm-started study samples, nominal_cycles_once = the nominal run; "
                          "else the nominal case's cold cycles and 0")
+    if args.dask_samples:
+        log(f"the same {args.dask_samples}-sample gas-flow study on 1 process vs a "
+            f"{args.dask_workers}-worker Dask cluster (scripts/bench_dask.py) ...")
+        report["dask"] = dask_row(args.dask_samples, args.dask_workers)
     report["bench_wall_s"] = time.perf_counter() - t_start
     report["units"] = {
         "wall_s": "s per timed run_model call", "cpu_s": "s process CPU (all threads)",
@@ -700,6 +719,13 @@ def main() -> int:
         "batch_gain": "1 (wall)", "batch_gain_cpu": "1 (CPU)", "projected_10k_s": "s", "projected_10k_gas_s": "s",
         "overhead_per_case_s": "s", "overhead_fixed_s": "s", "store_bytes_per_case": "bytes"}
     print_tables(report)
+    if "dask" in report:
+        d = report["dask"]
+        print(f"\ndask: {d['samples']}-sample gas-flow study, 1 process "
+              f"{d['single_process']['wall_s']:.1f} s, {d['workers']}-worker local cluster "
+              f"{d['cluster']['wall_s']:.1f} s: ratio {d['ratio_single_over_cluster']:.2f}; "
+              f"scheduling overhead {d['cluster']['overhead_per_shard_s'] * 1e3:.0f} ms per "
+              f"shard ({d['cluster']['shards']} shards)")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1, default=float) + "\n")
         print(f"wrote {args.json}")

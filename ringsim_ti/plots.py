@@ -35,7 +35,7 @@ HELP = ("write every plot that applies to a run or study store into the director
 def plot_store(store, outdir, fmt: str = "png", compare=None, measured=None) -> Output:
     """Write the plots of ``store`` (and, with ``compare``, baseline vs variant) into
     ``outdir`` as ``fmt`` files; returns the Output (files written, notes)."""
-    from . import plots_compare, plots_lube, plots_run, plots_study
+    from . import plots_lube, plots_run, plots_study
     from .plots_data import open_plot_store
     from .plots_measured import find_measured
     from .plots_style import Output
@@ -50,6 +50,9 @@ def plot_store(store, outdir, fmt: str = "png", compare=None, measured=None) -> 
                                  "stores; this is a study store", "a run store")
             plots_study.plot_study(ds, out, str(store))
             return out
+        if compare is not None:      # the comparison only: the baseline's own plots are
+            _compare(ds, store, compare, out)   # a plain `ringsim plot` of it
+            return out
         meas = find_measured(ds, Path(store), measured)
         plots_run.pressures_flows(ds, out)
         plots_run.blowby_vs_speed(ds, out, meas)
@@ -57,14 +60,21 @@ def plot_store(store, outdir, fmt: str = "png", compare=None, measured=None) -> 
         for plot in (plots_lube.lubrication, plots_lube.ring_state, plots_lube.fmep_bars,
                      plots_lube.oil_consumption):
             plot(ds, out)
-        if compare is not None:
-            with open_plot_store(compare) as (other, other_kind):
-                if other_kind != "run":
-                    raise InputError(str(compare), "--compare", str(compare), "is a study "
-                                     "store", "a run store")
-                plots_compare.compare(ds, other, out, f"{Path(store).stem} (baseline)",
-                                      f"{Path(compare).stem} (variant)")
     return out
+
+
+def _compare(ds, store, compare, out) -> None:
+    """Baseline (``store``) vs variant (``compare``): scalars side by side, traces
+    overlaid (ringsim_ti.plots_compare)."""
+    from . import plots_compare
+    from .plots_data import open_plot_store
+
+    with open_plot_store(compare) as (other, other_kind):
+        if other_kind != "run":
+            raise InputError(str(compare), "--compare", str(compare), "is a study store",
+                             "a run store")
+        plots_compare.compare(ds, other, out, f"{Path(store).stem} (baseline)",
+                              f"{Path(compare).stem} (variant)")
 
 
 def add_plot_parser(sub) -> None:
@@ -78,7 +88,8 @@ def add_plot_parser(sub) -> None:
     p.add_argument("--compare", type=Path, default=None, metavar="OTHER.h5",
                    help="a second run store (the variant): scalar outputs per operating point "
                         "side by side with the difference in %%, traces overlaid for the case "
-                        "names both have")
+                        "names both have (only these: the baseline's own plots are a plain "
+                        "ringsim plot of it)")
     p.add_argument("--measured", type=Path, default=None, metavar="CSV",
                    help="measured blow-by (speed_rpm,load_percent,blowby_l_per_min"
                         "[,accuracy_l_per_min]) drawn on blow-by vs speed; default "

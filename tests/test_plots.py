@@ -67,6 +67,8 @@ def test_compare_writes_scalars_and_traces(capsys, tmp_path):
     assert code == 0, err
     _assert_files(tmp_path / "p", ["compare_scalars", "compare_traces_2500rpm_100",
                                    "compare_traces_3500rpm_50"], "png")
+    # the comparison only (the baseline's own plots come from a plain `ringsim plot`)
+    assert all(f.name.startswith("compare_") for f in (tmp_path / "p").iterdir())
 
 
 def test_compare_against_a_study_store_is_an_input_error(capsys, tmp_path):

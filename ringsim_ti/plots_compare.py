@@ -95,7 +95,7 @@ def traces(a, b, out, name_a: str, name_b: str) -> None:
         side_legend(axes[0])
         axes[0].set_title(f"{name}: {name_b} vs {name_a}")
         crank_axis(axes[-1], a["crank_angle"].values)
-        out.save(fig, f"compare_traces_{name}")
+        out.save(fig, f"compare_traces_{name}", series="compare_traces")
 
 
 def compare(a, b, out, name_a: str, name_b: str) -> None:

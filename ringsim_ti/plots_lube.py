@@ -52,7 +52,7 @@ def lubrication(ds, out) -> None:
         side_legend(ax1)
         side_legend(ax2)
         ax2.grid(alpha=0.3)
-        out.save(fig, f"lubrication_{name}")
+        out.save(fig, f"lubrication_{name}", series="lubrication")
 
 
 def ring_state(ds, out) -> None:
@@ -88,7 +88,7 @@ def ring_state(ds, out) -> None:
         crank_axis(axes[-1], phi)
         for ax in axes:
             ax.grid(alpha=0.3)
-        out.save(fig, f"ring_state_{name}")
+        out.save(fig, f"ring_state_{name}", series="ring_state")
 
 
 def fmep_bars(ds, out) -> None:
@@ -144,7 +144,7 @@ def oil_consumption(ds, out) -> None:
             ax.grid(alpha=0.3)
         axes[0].set_title(f"{name}: oil mass flow into the chamber, one cylinder")
         crank_axis(axes[-1], phi)
-        out.save(fig, f"oil_consumption_{name}")
+        out.save(fig, f"oil_consumption_{name}", series="oil_consumption")
     _loc_bars(ds, out, cases, have)
 
 

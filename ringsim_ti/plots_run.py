@@ -47,7 +47,7 @@ def pressures_flows(ds, out) -> None:
         crank_axis(ax2, phi)
         side_legend(ax2)
         ax2.grid(alpha=0.3)
-        out.save(fig, f"pressures_flows_{name}")
+        out.save(fig, f"pressures_flows_{name}", series="pressures_flows")
 
 
 def blowby_vs_speed(ds, out, measured=None) -> None:

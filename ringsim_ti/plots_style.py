@@ -124,15 +124,32 @@ class Output:
     fmt: str = "png"
     files: list[Path] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    layouts: dict = field(default_factory=dict)    # series -> axes positions of its first
 
-    def save(self, fig: Figure, stem: str, note: str | None = None) -> Path:
+    def save(self, fig: Figure, stem: str, note: str | None = None,
+             series: str | None = None) -> Path:
+        """Write ``fig``. ``series``: one figure per case of the same make-up; the first
+        is laid out (constrained layout, half of a figure's cost measured), the others
+        take its axes positions."""
         self.directory.mkdir(parents=True, exist_ok=True)
         path = self.directory / f"{safe_name(stem)}.{self.fmt}"
+        if series is not None:
+            self._reuse_layout(fig, series)
         fig.savefig(path, dpi=DPI)
+        if series is not None and series not in self.layouts:
+            self.layouts[series] = [ax.get_position() for ax in fig.axes]
         self.files.append(path)
         if note:
             self.notes.append(f"{note} -> {path}")
         return path
+
+    def _reuse_layout(self, fig: Figure, series: str) -> None:
+        positions = self.layouts.get(series)
+        if positions is None or len(positions) != len(fig.axes):
+            return
+        fig.set_layout_engine("none")
+        for ax, pos in zip(fig.axes, positions):
+            ax.set_position(pos)
 
     def skip(self, plot: str, why: str) -> None:
         print(f"ringsim plot: skipped {plot}: {why}", file=sys.stderr)

@@ -46,9 +46,12 @@ def test_run_store_writes_every_plot(capsys, tmp_path, fmt):
 
 @pytest.mark.parametrize("fmt", ["png", "pdf"])
 def test_study_stores_write_their_plots(capsys, tmp_path, fmt):
-    for design, extra in (("saltelli", ["sobol_blowby", "sobol_fmep_CR"]),
-                          ("latin_hypercube", []),
-                          ("grid", ["heatmap_blowby_rings.CR.end_gap_rings.CR.tangential_force"])):
+    designs = (("saltelli", ["sobol_blowby", "sobol_fmep_CR"]),
+               ("latin_hypercube", []),
+               ("grid", ["heatmap_blowby_rings.CR.end_gap_rings.CR.tangential_force"]))
+    # every design in png; the vector format on one design (the run-store test covers
+    # svg and pdf of every run plot; a pdf of each design cost 16 s of the suite)
+    for design, extra in designs if fmt == "png" else designs[:1]:
         store = write_study_store(tmp_path / f"{design}.h5", design)
         d = tmp_path / design
         code, out, err = _plot(capsys, [str(store), "-o", str(d), "--format", fmt])

@@ -34,7 +34,7 @@ from .study_identity import check_same_inputs, study_inputs
 from .study_lock import StoreLock
 from .study_memory import case_bytes, chunk_samples_for, default_max_memory
 from .study_store import StudyStore
-from .study_summary import sensitivity_tables
+from .study_summary import output_columns, scalar_outputs, sensitivity_tables
 from .study_warm import nominal_result, nominal_warm_start
 
 
@@ -381,10 +381,10 @@ def _finish(store: StudyStore, study: Study) -> None:
     P = len(study.operating_points)
     converged = store.read("converged").astype(bool)
     outputs = {}
-    for name in sorted(store.names_with_attr("scalar_output")):
+    for name in sorted(scalar_outputs(store.f)):
         y = store.read(name).astype(np.float64)
         y[~converged] = np.nan
-        outputs.update(output_columns(name, y, store))
+        outputs.update(output_columns(store.f, name, y))
     if not outputs:
         store.finish({}, {}, {})
         return
@@ -392,16 +392,6 @@ def _finish(store: StudyStore, study: Study) -> None:
     coords, variables = sensitivity_tables(study.kind, study.values, per_point,
                                            study.operating_points, study.seed)
     store.finish(coords, variables, {})
-
-
-def output_columns(name: str, y: np.ndarray, store: StudyStore) -> dict[str, np.ndarray]:
-    """A scalar output as (case,) columns: ``name`` or ``name[label]`` along its second
-    dimension (ring, volume)."""
-    if y.ndim == 1:
-        return {name: y}
-    dim = store.f[name].dims[1].keys()[0]
-    labels = store.read(dim)
-    return {f"{name}[{label}]": y[:, j] for j, label in enumerate(labels)}
 
 
 # ------------------------------------------------------------------ progress

@@ -408,9 +408,6 @@ class StudyStore:
             return np.array(ds.asstr()[()], dtype=object)
         return ds[()]
 
-    def names_with_attr(self, attr: str) -> list[str]:
-        return [n for n, obj in self.f.items()
-                if isinstance(obj, h5py.Dataset) and int(obj.attrs.get(attr, 0)) == 1]
 
 
 def _open_error(path: Path, exc: OSError) -> InputError:

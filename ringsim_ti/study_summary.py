@@ -117,25 +117,36 @@ def summary(path: Path) -> str:
     return "\n".join(lines)
 
 
-def _percentile_table(f) -> list[str]:
+def scalar_outputs(f) -> list[str]:
+    """Names of a store's scalar outputs (``scalar_output = 1``), in file order."""
     import h5py
 
+    return [n for n, o in f.items()
+            if isinstance(o, h5py.Dataset) and int(o.attrs.get("scalar_output", 0)) == 1]
+
+
+def output_columns(f, name: str, y: np.ndarray) -> dict[str, np.ndarray]:
+    """A scalar output of store ``f`` as (case,) columns: ``name``, or ``name[label]``
+    along its second dimension (ring, volume): the labels of the sensitivity tables."""
+    if y.ndim == 1:
+        return {name: y}
+    labels = f[f[name].dims[1].keys()[0]].asstr()[()]
+    return {f"{name}[{label}]": y[:, j] for j, label in enumerate(labels)}
+
+
+def _percentile_table(f) -> list[str]:
     conv = f["converged"][()].astype(bool)
     point = np.array(f["operating_point"].asstr()[()], dtype=object)
     points = list(dict.fromkeys(point))
     rows = []
-    for n, o in f.items():
-        if not (isinstance(o, h5py.Dataset) and int(o.attrs.get("scalar_output", 0)) == 1):
-            continue
-        data = o[()].reshape(o.shape[0], -1)
-        labels = [""] if o.ndim == 1 else [f"[{x}]" for x in f[o.dims[1].keys()[0]].asstr()[()]]
-        for k, label in enumerate(labels):
+    for n in scalar_outputs(f):
+        for label, data in output_columns(f, n, f[n][()]).items():
             for p in points:
-                y = data[conv & (point == p), k]
+                y = data[conv & (point == p)]
                 y = y[np.isfinite(y)]
                 q = np.percentile(y, [5, 50, 95]) if y.size else [np.nan] * 3
                 where = f" @{p}" if len(points) > 1 else ""
-                rows.append([n + label + where, o.attrs["units"], *(f"{v:.5g}" for v in q),
+                rows.append([label + where, f[n].attrs["units"], *(f"{v:.5g}" for v in q),
                              str(y.size)])
     return wrapped_table(["output", "unit", "P5", "P50", "P95", "converged cases"], rows)
 

@@ -35,6 +35,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from . import thermal_geometry
 from .errors import InputError
 
 REQUIRED = dataclasses.MISSING
@@ -99,8 +100,9 @@ class Engine:
 @dataclass(frozen=True, kw_only=True)
 class Piston:
     land_diameter: list[float] = q(
-        "m", "hot land diameters from the top: top land, second land, ... (one per ring)",
-        lo=0.0, lo_open=True)
+        "m", "hot land diameters from the top: top land, second land, ... (one per ring); "
+        "required unless cold_land_diameter is given, from which they are derived",
+        [], lo=0.0, lo_open=True)
     land_volume: list[float] = q(
         "m^3", "gas volume of each land (top-land crevice, interring lands), same order",
         lo=0.0, lo_open=True)
@@ -114,6 +116,21 @@ class Piston:
     flank_seal_gap: float = q("m", "effective gap left between a seated ring and its groove "
                               "flank (flatness and roughness of both faces)", 1.0e-6,
                               lo=0.0, hi=1e-4)
+    # -- thermal part-load geometry (ringsim_ti/thermal_geometry.py): cold lands and the
+    # piston alloy's expansion; Al-Si eutectic piston alloy (AlSi12CuMgNi, MAHLE M124
+    # class): mean coefficient 20.5-21.5e-6 1/K from 20 to 200 degC, 21.5-22.5e-6 to
+    # 300 degC (piston makers' alloy sheets); 21.0e-6 for lands at 150-250 degC
+    cold_land_diameter: list[float] = q(
+        "m", "cold land diameters at reference_temperature, same order as land_diameter; "
+        "when given, the hot ones are derived: d_cold (1 + thermal_expansion (T_land - "
+        "T_ref)) with T_land = land_temperature (give either this or land_diameter)",
+        [], lo=0.0, lo_open=True)
+    thermal_expansion: float = q("1/K", "mean linear thermal expansion coefficient of the "
+                                 "piston alloy from reference_temperature to the land "
+                                 "temperatures", 21.0e-6, lo=0.0, hi=1e-4)
+    reference_temperature: float = q("K", "temperature of the cold measurements "
+                                     "(cold_land_diameter, rings.<name>.cold_end_gap)",
+                                     293.15, lo=200.0, hi=400.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -121,6 +138,9 @@ class Material:
     youngs_modulus: float = q("Pa", "Young's modulus", lo=1e9, hi=1e12)
     poisson_ratio: float = q("1", "Poisson's ratio", lo=0.0, hi=0.5, hi_open=True)
     density: float = q("kg/m^3", "density", lo=500.0, hi=25000.0)
+    thermal_expansion: float = q("1/K", "mean linear thermal expansion coefficient from "
+                                 "piston.reference_temperature to the running temperature "
+                                 "(derived end gaps)", lo=0.0, hi=1e-4)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -142,7 +162,13 @@ class Ring:
     kind: str = q("", "ring type", choices=("compression", "scraper", "oil_control"))
     height: float = q("m", "axial ring height", lo=1e-4, hi=1e-2)
     width: float = q("m", "radial ring width", lo=1e-4, hi=2e-2)
-    end_gap: float = q("m", "hot end gap in the bore", lo=0.0, hi=5e-3, lo_open=True)
+    end_gap: float = q("m", "hot end gap in the bore; required unless cold_end_gap is given "
+                       "(0: not given)", 0.0, lo=0.0, hi=5e-3, lo_open=True)
+    cold_end_gap: float = q("m", "end gap of the ring closed in a bore at "
+                            "piston.reference_temperature; when given, the hot end gap is "
+                            "derived from the ring (at its groove temperature) and liner "
+                            "(at the ring's TDC position) expansion (give either this or "
+                            "end_gap; 0: not given)", 0.0, lo=0.0, hi=5e-3, lo_open=True)
     side_clearance: float = q("m", "total axial clearance ring-groove", lo=1e-6, hi=5e-4)
     back_volume: float = q("m^3", "gas volume behind the ring in its groove", lo=0.0, lo_open=True)
     tangential_force: float = q("N", "tangential (pretension) force", lo=0.0, hi=500.0, lo_open=True)
@@ -507,19 +533,21 @@ def _check_case(case: Case, b: _Builder) -> None:
     if n < 2:
         b.fail("rings", list(case.rings), "the ring pack needs at least two rings "
                "(the lowest is taken as the non-sealing oil ring)", ">= 2 rings")
-    for name in ("land_diameter", "land_volume", "land_temperature", "groove_temperature",
-                 "land_height"):
+    _check_hot_or_cold(case, b)
+    for name in ("land_diameter", "cold_land_diameter", "land_volume", "land_temperature",
+                 "groove_temperature", "land_height"):
         values = getattr(pis, name)
-        if len(values) != n:
+        if values and len(values) != n:     # [] : a land list not given (hot or cold)
             b.fail(f"piston.{name}", values, f"needs one value per ring ({n} rings: "
                    f"{', '.join(case.rings)})", f"a list of {n} numbers")
-    for i, d in enumerate(pis.land_diameter):
-        if d >= eng.bore:
-            b.fail(f"piston.land_diameter[{i}]", d, "land diameter must be below the bore",
-                   f"< {eng.bore:g} m")
-        if d < 0.8 * eng.bore:
-            b.fail(f"piston.land_diameter[{i}]", d, "land diameter implausibly small",
-                   f">= {0.8 * eng.bore:g} m (80 % of the bore)")
+    for name in ("land_diameter", "cold_land_diameter"):
+        for i, d in enumerate(getattr(pis, name)):
+            if d >= eng.bore:
+                b.fail(f"piston.{name}[{i}]", d, "land diameter must be below the bore",
+                       f"< {eng.bore:g} m")
+            if d < 0.8 * eng.bore:
+                b.fail(f"piston.{name}[{i}]", d, "land diameter implausibly small",
+                       f">= {0.8 * eng.bore:g} m (80 % of the bore)")
     for rname, ring in case.rings.items():
         p = f"rings.{rname}"
         if 2 * ring.width >= eng.bore:
@@ -535,9 +563,10 @@ def _check_case(case: Case, b: _Builder) -> None:
         if ring.blade_height and 2 * ring.blade_height > ring.height:
             b.fail(f"{p}.blade_height", ring.blade_height, "two rails must fit in the ring height",
                    f"<= {ring.height / 2:g} m")
-        if ring.end_gap >= math.pi * eng.bore / 10:
-            b.fail(f"{p}.end_gap", ring.end_gap, "end gap implausibly large",
-                   f"< {math.pi * eng.bore / 10:g} m")
+        for name in ("end_gap", "cold_end_gap"):
+            if getattr(ring, name) >= math.pi * eng.bore / 10:
+                b.fail(f"{p}.{name}", getattr(ring, name), "end gap implausibly large",
+                       f"< {math.pi * eng.bore / 10:g} m")
     lin = case.liner
     if len(lin.temperature_position) != len(lin.temperature):
         b.fail("liner.temperature", lin.temperature, "needs one value per temperature_position",
@@ -557,6 +586,31 @@ def _check_case(case: Case, b: _Builder) -> None:
     if case.numerics.min_cycles > case.numerics.max_cycles:
         b.fail("numerics.min_cycles", case.numerics.min_cycles, "more than max_cycles",
                f"<= {case.numerics.max_cycles}")
+
+
+def _check_hot_or_cold(case: Case, b: _Builder) -> None:
+    """Every land list and end gap is given hot or cold (ringsim_ti.thermal_geometry)."""
+    if not case.piston.land_diameter and not case.piston.cold_land_diameter:
+        b.fail("piston.land_diameter", "<missing>", "required field is missing",
+               "hot land diameters [m], or piston.cold_land_diameter to derive them")
+    for rname, ring in case.rings.items():
+        if not ring.end_gap and not ring.cold_end_gap:
+            b.fail(f"rings.{rname}.end_gap", "<missing>", "required field is missing",
+                   f"the hot end gap [m], or rings.{rname}.cold_end_gap to derive it")
+
+
+def _check_hot_given(case: Case, b: _Builder) -> None:
+    """A case built in Python carries its hot geometry (resolve_cases derives it from the
+    cold values; thermal_geometry.derive_hot_geometry does so for a list of cases)."""
+    if not case.piston.land_diameter:
+        b.fail("piston.land_diameter", "<missing>", "a case built in Python needs its hot "
+               "land diameters", "derive them: ringsim_ti.thermal_geometry."
+               "derive_hot_geometry(cases)")
+    for rname, ring in case.rings.items():
+        if not ring.end_gap:
+            b.fail(f"rings.{rname}.end_gap", "<missing>", "a case built in Python needs its "
+                   "hot end gap", "derive it: ringsim_ti.thermal_geometry."
+                   "derive_hot_geometry(cases)")
 
 
 # Oil vapour pressure ceiling [Pa]: 20 bar, about the critical pressure of n-dodecane
@@ -786,13 +840,20 @@ def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
     # the base sections' own values are checked even where every point overrides them
     _Builder(src, partial=True).build(Case, base)
     parsed_sets = [parse_set(s) for s in sets]
+    set_layer = thermal_geometry.set_layer(parsed_sets)
+    thermal_geometry.check_pairs(src, base)
+    thermal_geometry.check_pairs("--set", set_layer)
     cases = []
     for i, op in enumerate(ops):
         if only is not None and _op_name(op) not in only:
             continue
         op_fields = {k: v for k, v in op.items() if k not in SECTIONS}
         op_sections = {k: v for k, v in op.items() if k in SECTIONS}
-        merged = _merge(base, op_sections)
+        thermal_geometry.check_pairs(src, op_sections, f"operating_point[{i}].")
+        merged = copy.deepcopy(base)
+        thermal_geometry.drop_shadowed(merged, op_sections)    # a higher layer's hot
+        merged = _merge(merged, op_sections)                  # value replaces a cold one
+        thermal_geometry.drop_shadowed(merged, set_layer)
         merged["operating"] = op_fields
         provenance = {}
         for p, v in parsed_sets:
@@ -824,7 +885,7 @@ def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
         if c.ring_names != rings0:
             raise InputError(src, "rings", c.ring_names, "all operating points of one batch must "
                              "share the ring pack layout", f"rings {rings0}")
-    return cases
+    return thermal_geometry.derive_hot_geometry(cases)
 
 
 def _read_toml_cached(path: Path) -> dict:
@@ -954,4 +1015,5 @@ def validate_case(case: Case) -> Case:
     b = _Builder(case.source or "<case built in Python>")
     rebuilt = dataclasses.replace(b.build(Case, case_to_dict(case)), source=case.source)
     _check_case(rebuilt, b)
+    _check_hot_given(rebuilt, b)
     return case

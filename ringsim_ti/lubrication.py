@@ -50,6 +50,7 @@ from .errors import InputError
 from .kernels import reynolds as rs
 from .kernels.contact import composite_modulus
 from .kernels import ring_pack as rp
+from .thermal_geometry import liner_temperature, ring_centres  # noqa: F401 (re-exported)
 
 
 @dataclass
@@ -71,12 +72,6 @@ class LubeBatch:
     face_names: list[str]
     n_nodes: int               # width of the film arrays (the largest profile_nodes)
 
-
-def liner_temperature(cases: list[Case], z: np.ndarray) -> np.ndarray:
-    """Liner surface temperature [K] of every case at its own liner positions z [m]
-    (B, NZ): linear in the case's temperature profile, constant beyond its ends."""
-    return np.array([np.interp(zc, c.liner.temperature_position, c.liner.temperature)
-                     for zc, c in zip(z, cases)])
 
 
 def vogel_viscosity(t_kelvin, a, b, c):
@@ -243,7 +238,6 @@ def _lube_settings(cases, grid) -> np.ndarray:
 def build_lube_batch(cases: list[Case]) -> LubeBatch:
     """Face and liner arrays for all cases (cases share the ring-pack layout)."""
     names = cases[0].ring_names
-    n_rings = len(names)
     B = len(cases)
     faces = _faces(cases)
     F = len(faces)
@@ -251,12 +245,7 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     def col(f):
         return case_column(cases, f)
 
-    # ring centre positions below the top ring's centre
-    z_ring = np.zeros((B, n_rings))
-    for k in range(1, n_rings):
-        hk1 = col(lambda c: c.rings[names[k - 1]].height)
-        hk = col(lambda c: c.rings[names[k]].height)
-        z_ring[:, k] = z_ring[:, k - 1] + hk1 / 2 + col(lambda c: c.piston.land_height[k]) + hk / 2
+    z_ring = ring_centres(cases)   # ring centre positions below the top ring's centre
     face_geom, par = _face_arrays(cases, faces, z_ring)
     n_nodes = int(col(lambda c: c.numerics.profile_nodes).max())
     grid = _liner_grids(cases, face_geom, par)

@@ -9,13 +9,29 @@ documented in cases/ea111/README.md. Run from the repository root:
 ``--seal-gap`` is the one calibrated parameter (piston.flank_seal_gap, the
 effective gap a seated ring leaves on its groove flank, fitted on the 100 %
 load blow-by only; see scripts/validate_blowby.py --calibrate).
+
+The case files give cold land diameters and cold end gaps (at 20 degC); the hot
+ones follow each point's piston and liner temperatures (ringsim_ti/thermal_geometry.py).
+The cold values are back-computed from the hot WOT geometry (Table 12's land
+diameters, the assumed hot end gaps): per land and ring, the mean over the six WOT
+points of the cold value that reproduces that point's hot value. The script prints
+the residual per speed (derived minus Table 12).
 """
 from __future__ import annotations
 
 import argparse
+import sys
+import tempfile
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ringsim_ti.case import resolve_cases  # noqa: E402
+from ringsim_ti.thermal_geometry import expansion_terms  # noqa: E402
+
 OUT = ROOT / "cases" / "ea111" / "engine_map.toml"
 
 SPEEDS = [2500, 3000, 3500, 4000, 4500, 5000]
@@ -26,6 +42,10 @@ TOP_LAND = {2500: 76.37e-3, 3000: 76.38e-3, 3500: 76.39e-3, 4000: 76.40e-3, 4500
             5000: 76.41e-3}
 SECOND_LAND = {2500: 75.86e-3, 3000: 75.88e-3, 3500: 75.88e-3, 4000: 75.89e-3, 4500: 75.90e-3,
                5000: 75.91e-3}
+# assumed hot end gaps at WOT [m] (README: usual run-in hot gaps for a 76.5 mm bore)
+HOT_END_GAP = {"CR": 0.30e-3, "SR": 0.45e-3, "OCR": 0.30e-3}
+# cold values are written to 0.1 um
+COLD_DECIMALS = 7
 # Appendix C, Table C.1: measured fuel flow on the WOT power curve [kg/h] (for the
 # oil consumption to fuel ratio; not measured at part load)
 FUEL_FLOW_WOT = {2500: 7.84, 3000: 9.77, 3500: 10.70, 4000: 11.69, 4500: 12.21, 5000: 12.70}
@@ -59,13 +79,37 @@ def liner_temperatures(speed: float, load: float) -> list[float]:
 LINER_POSITIONS = [0.0, 0.02, 0.04, 0.06, 0.08, 0.10]
 
 
+def _mm(x: float) -> str:
+    """A length [m] written in mm notation to 0.1 um: 7.60063e-2 -> '76.0063e-3'."""
+    return f"{x * 1e3:.4f}e-3"
+
+
+def geometry_lines(cold: dict | None) -> dict:
+    """The case-file lines of the land diameters and end gaps: hot (Table 12 per speed,
+    the assumed hot gaps; cold=None) or cold (cold = {"land": [m] x 3, "gap": {ring: m}})."""
+    if cold is None:
+        return dict(piston="# hot land diameters (Table 12 at WOT; overridden per speed below)\n"
+                    "land_diameter = [76.37e-3, 75.86e-3, 75.86e-3]",
+                    **{r: f"end_gap = {g!r}" for r, g in HOT_END_GAP.items()})
+    return dict(piston="# cold land diameters at 20 degC, back-computed from Table 12's hot WOT "
+                "diameters;\n# the hot ones follow land_temperature (cases/ea111/README.md)\n"
+                "cold_land_diameter = [" + ", ".join(_mm(x) for x in cold["land"]) + "]",
+                **{r: f"cold_end_gap = {_mm(cold['gap'][r])}       # at 20 degC, back-computed from "
+                   f"{HOT_END_GAP[r] * 1e3:.2f} mm hot at WOT (README)" for r in HOT_END_GAP})
+
+
 def case_text(seal_gap: float, oil: str = "5W40", physics: str = "ring_pack",
               loads=tuple(LOADS), tolerance: float = 1.0e-3, max_cycles: int = 100,
-              cr_surface: str = "worn_ring", liner_surface: str = "worn_liner") -> str:
+              cr_surface: str = "worn_ring", liner_surface: str = "worn_liner",
+              cold: dict | None = None) -> str:
+    """The case file; cold: the cold geometry (geometry_lines), None: the hot one."""
+    geo = geometry_lines(cold)
     ops = []
     for speed in SPEEDS:
         for load in loads:
             lands, grooves = piston_temperatures(speed, load)
+            op_lands = ("" if cold else f"land_diameter = [{TOP_LAND[speed]!r}, "
+                        f"{SECOND_LAND[speed]!r}, {SECOND_LAND[speed]!r}]\n")
             fuel = (f"fuel_flow = {FUEL_FLOW_WOT[speed] / 3600:.6e}      # kg/s "
                     f"({FUEL_FLOW_WOT[speed]} kg/h, Table C.1, WOT)\n" if load == 1.0 else "")
             ops.append(f"""
@@ -75,8 +119,7 @@ speed = {speed}.0
 load = {load}
 p_cyl = "traces/p_cyl_{speed}_{int(load * 100)}.csv"
 {fuel}[operating_point.piston]
-land_diameter = [{TOP_LAND[speed]!r}, {SECOND_LAND[speed]!r}, {SECOND_LAND[speed]!r}]
-land_temperature = {lands}
+{op_lands}land_temperature = {lands}
 groove_temperature = {grooves}
 [operating_point.liner]
 temperature = {liner_temperatures(speed, load)}
@@ -112,8 +155,7 @@ pin_offset = 0.0             # assumed (thesis formulates kinematics without off
 cylinders = 3                # Table 3
 
 [piston]
-# hot land diameters (Table 12 at WOT; overridden per speed below)
-land_diameter = [76.37e-3, 75.86e-3, 75.86e-3]
+{geo["piston"]}
 # gas volumes: top-land crevice, second land, third land (assumed, see README)
 land_volume = [7.0e-8, 2.7e-7, 2.2e-7]
 land_height = [4.5e-3, 3.5e-3, 3.0e-3]   # assumed (usual for a 76.5 mm gasoline piston)
@@ -125,7 +167,7 @@ flank_seal_gap = {seal_gap!r}      # calibrated on the 100 % load blow-by (the o
 kind = "compression"
 height = 1.2e-3
 width = 3.0e-3
-end_gap = 0.30e-3            # assumed (usual 0.20-0.40 mm hot for a 76.5 mm bore, run-in)
+{geo["CR"]}
 side_clearance = 50.0e-6     # assumed (usual 40-70 um for a top ring)
 back_volume = 1.1e-7         # assumed (0.4 mm radial back clearance x height x circumference)
 tangential_force = 11.2
@@ -138,7 +180,7 @@ surface = "{cr_surface}"
 kind = "scraper"
 height = 1.5e-3
 width = 3.2e-3
-end_gap = 0.45e-3            # assumed (usual 0.35-0.60 mm hot for a 76.5 mm bore)
+{geo["SR"]}
 side_clearance = 40.0e-6     # assumed
 back_volume = 1.3e-7         # assumed, as for the CR
 tangential_force = 9.5
@@ -151,7 +193,7 @@ surface = "worn_ring"
 kind = "oil_control"
 height = 2.5e-3
 width = 2.6e-3
-end_gap = 0.30e-3            # assumed (rails)
+{geo["OCR"]}
 side_clearance = 40.0e-6     # assumed
 back_volume = 2.2e-7         # assumed
 tangential_force = 37.5
@@ -181,25 +223,53 @@ max_cycles = {max_cycles}{cycles_note}
 ''' + "".join(ops)
 
 
+def wot_fit(seal_gap: float) -> tuple[dict, list[str]]:
+    """(cold geometry, report lines): the cold land diameters and end gaps that reproduce
+    the hot WOT geometry on average, from the expansion terms of the WOT cases."""
+    with tempfile.TemporaryDirectory() as tmp:
+        hot_file = Path(tmp) / "hot.toml"
+        hot_file.write_text(case_text(seal_gap, loads=(1.0,)))
+        wot = resolve_cases(hot_file)
+    factor, growth, _ = expansion_terms(wot)
+    hot_land = np.array([c.piston.land_diameter for c in wot])
+    hot_gap = np.array([[c.rings[r].end_gap for r in HOT_END_GAP] for c in wot])
+    land = np.round((hot_land / factor).mean(axis=0), COLD_DECIMALS)
+    gap = np.round((hot_gap - growth).mean(axis=0), COLD_DECIMALS)
+    cold = {"land": [float(x) for x in land],
+            "gap": {r: float(g) for r, g in zip(HOT_END_GAP, gap)}}
+    d_land, d_gap = (land * factor - hot_land) * 1e6, (gap + growth - hot_gap) * 1e6
+    lines = ["cold land diameters [mm]: " + ", ".join(f"{x * 1e3:.4f}" for x in land)
+             + "; cold end gaps [mm]: " + ", ".join(f"{r} {g * 1e3:.4f}" for r, g in
+                                                   zip(HOT_END_GAP, gap)),
+             "WOT residual, derived minus hot input [um]: speed [rpm], lands top / second / "
+             "third, end gaps " + " / ".join(HOT_END_GAP)]
+    lines += [f"  {c.operating.speed:5.0f} rpm  lands " + " ".join(f"{x:+6.2f}" for x in dl)
+              + "  gaps " + " ".join(f"{x:+6.2f}" for x in dg)
+              for c, dl, dg in zip(wot, d_land, d_gap)]
+    return cold, lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seal-gap", type=float, default=SEAL_GAP_DEFAULT,
                     help="piston.flank_seal_gap [m]")
     ap.add_argument("-o", "--output", type=Path, default=OUT)
     args = ap.parse_args()
-    args.output.write_text(case_text(args.seal_gap))
+    cold, report = wot_fit(args.seal_gap)
+    print("\n".join(report))
+    args.output.write_text(case_text(args.seal_gap, cold=cold))
     print(f"wrote {args.output}")
     # the oil study of thesis ch. 7.1: full load, coupled ring pack, three oils
     for oil in ("5W40", "0W30", "0W20"):
         path = args.output.parent / f"full_load_ring_pack_{oil}.toml"
-        path.write_text(case_text(args.seal_gap, oil=oil, loads=(1.0,)))
+        path.write_text(case_text(args.seal_gap, oil=oil, loads=(1.0,), cold=cold))
         print(f"wrote {path}")
     # the surface study of thesis ch. 7.2: unworn liner against nitrided / CrN / DLC
     # compression rings (Tables 9-11, 31-32), 5W40, full load, coupled ring pack
     for coating in ("nitrided", "CrN", "DLC"):
         path = args.output.parent / f"full_load_ring_pack_{coating}.toml"
         path.write_text(case_text(args.seal_gap, loads=(1.0,), cr_surface=coating,
-                                  liner_surface="unworn_liner"))
+                                  liner_surface="unworn_liner", cold=cold))
         print(f"wrote {path}")
 
 

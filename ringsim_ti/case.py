@@ -885,7 +885,7 @@ def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
         if c.ring_names != rings0:
             raise InputError(src, "rings", c.ring_names, "all operating points of one batch must "
                              "share the ring pack layout", f"rings {rings0}")
-    return thermal_geometry.derive_hot_geometry(cases)
+    return thermal_geometry.derive_hot_geometry(cases, [p for p, _ in parsed_sets])
 
 
 def _read_toml_cached(path: Path) -> dict:

@@ -87,11 +87,11 @@ def expansion_terms(cases) -> tuple[np.ndarray, np.ndarray, dict]:
                                 t_liner=t_liner)
 
 
-def derive_hot_geometry(cases: list) -> list:
+def derive_hot_geometry(cases: list, set_paths=()) -> list:
     """The cases with their hot land diameters and end gaps derived from the cold values
     where a case gives them (cases giving hot values are returned as they are).
     InputError where a derived end gap is not positive (the ring butts) or a derived land
-    reaches the bore."""
+    reaches the bore; set_paths: the field paths --set gave (the error names --set)."""
     if not cases:
         return cases
     names = cases[0].ring_names
@@ -103,18 +103,22 @@ def derive_hot_geometry(cases: list) -> list:
         return cases
     factor, growth, temps = expansion_terms(cases)
     land, gap = cold_land * factor, cold_gap + growth
-    _check_derived(cases, land, gap, temps)
+    _check_derived(cases, land, gap, temps, set(set_paths))
     return [_with_hot(c, land[i], gap[i]) for i, c in enumerate(cases)]
 
 
-def _check_derived(cases, land, gap, temps) -> None:
-    """InputError for the first butting ring or land at the bore (NaN: not derived)."""
+def _check_derived(cases, land, gap, temps, set_paths) -> None:
+    """InputError for the first butting ring (at its tightest point: the cold gap it
+    needs there) or land at the bore (NaN: not derived)."""
     names = cases[0].ring_names
     bad = np.argwhere(gap <= 0.0)
     if len(bad):
-        i, k = bad[0]
+        k = bad[0][1]
+        i = int(np.nanargmin(gap[:, k]))
         c, r = cases[i], names[k]
-        raise InputError(c.source, f"rings.{r}.cold_end_gap", c.rings[r].cold_end_gap,
+        path = f"rings.{r}.cold_end_gap"
+        raise InputError("--set" if path in set_paths else c.source, path,
+                         c.rings[r].cold_end_gap,
                          f"ring {r} butts at operating point {c.name}: hot end gap "
                          f"{gap[i, k] * 1e3:.4g} mm with the ring at {temps['t_ring'][i, k]:g} K "
                          f"(groove), the liner at {temps['t_liner'][i, k]:.5g} K (ring at "
@@ -125,7 +129,8 @@ def _check_derived(cases, land, gap, temps) -> None:
     if len(over):
         i, k = over[0]
         c = cases[i]
-        raise InputError(c.source, f"piston.cold_land_diameter[{k}]",
+        src = "--set" if "piston.cold_land_diameter" in set_paths else c.source
+        raise InputError(src, f"piston.cold_land_diameter[{k}]",
                          c.piston.cold_land_diameter[k], f"the hot land reaches the bore at "
                          f"operating point {c.name} ({land[i, k] * 1e3:.5g} mm at "
                          f"{temps['t_land'][i, k]:g} K)", f"< {bore[i, 0]:g} m hot")

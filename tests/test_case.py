@@ -20,10 +20,11 @@ def test_ea111_map_resolves_to_24_points():
     loads = sorted({c.operating.load for c in cases})
     assert speeds == [2500, 3000, 3500, 4000, 4500, 5000]
     assert loads == [0.25, 0.5, 0.75, 1.0]
-    # operating-point override of the piston: Table 12 land diameters per speed
+    # hot lands derived from the cold references and each point's piston temperatures:
+    # Table 12 per speed at WOT, to the fit residual of cases/ea111/README.md (7 um)
     by_name = {c.name: c for c in cases}
-    assert by_name["2500rpm_100%"].piston.land_diameter[0] == pytest.approx(76.37e-3)
-    assert by_name["5000rpm_100%"].piston.land_diameter[1] == pytest.approx(75.91e-3)
+    assert by_name["2500rpm_100%"].piston.land_diameter[0] == pytest.approx(76.37e-3, abs=7e-6)
+    assert by_name["5000rpm_100%"].piston.land_diameter[1] == pytest.approx(75.91e-3, abs=7e-6)
     assert by_name["2500rpm_100%"].oil.name == "5W40"
     assert by_name["2500rpm_100%"].oil.vogel_b == pytest.approx(723.9)
 

@@ -40,7 +40,8 @@ def test_check_prints_a_one_screen_summary(capsys):
     assert len(lines) <= 45 and max(map(len, lines)) <= 120
     assert lines[1].startswith("physics: ring_pack (")
     assert "5000rpm_75%          5000        75  traces/p_cyl_5000_75.csv" in lines
-    assert "  CR: compression, height 1.2 mm, end gap 0.3 mm, face Sq 0.44 um" in lines
+    # the hot end gaps follow each point's temperatures (tests/test_thermal_geometry.py)
+    assert "  CR: compression, height 1.2 mm, end gap 0.281-0.4249 mm, face Sq 0.44 um" in lines
     assert any(ln.startswith("oil: 0W30 (") for ln in lines)
     assert any(ln.startswith("numerics: crank_step 1 deg, cycle_tolerance 0.001") for ln in lines)
 

@@ -28,7 +28,8 @@ _NOTHING = frozenset()
 # physics to hold this table to the code.
 FIELD_PHYSICS = {
     "engine.compression_ratio": _NOTHING,       # engine data; no model uses it
-    "piston.land_height": _PACK,                # ring positions along the liner
+    # piston.land_height places the rings on the liner: read by both where end gaps are
+    # derived from cold ones (the liner temperature at each ring's TDC position)
     "rings.<name>.kind": _PACK,
     "rings.<name>.tangential_force": _PACK,
     "rings.<name>.crown_height": _PACK,
@@ -39,6 +40,10 @@ FIELD_PHYSICS = {
     "rings.<name>.material.poisson_ratio": _PACK,
     "rings.<name>.surface": _PACK,
     "liner": _PACK,
+    # derived hot end gaps take the liner's expansion at each ring (thermal_geometry)
+    "liner.temperature": frozenset(PHYSICS),
+    "liner.temperature_position": frozenset(PHYSICS),
+    "liner.material.thermal_expansion": frozenset(PHYSICS),
     "liner.material.density": _NOTHING,         # the liner does not move
     "oil": _PACK,
     "operating.fuel_flow": _PACK,               # oil consumption per fuel

@@ -31,11 +31,14 @@ TWO_CYCLES = ["numerics.max_cycles=2", "numerics.min_cycles=2"]
 GAS_READS = ["rings.CR.end_gap", "rings.CR.side_clearance", "rings.CR.width",
              "rings.CR.height", "rings.CR.back_volume", "rings.CR.material.density",
              "piston.flank_seal_gap", "piston.land_volume", "piston.groove_temperature",
-             "gas.kappa", "operating.crankcase_pressure", "engine.cylinders"]
+             "gas.kappa", "operating.crankcase_pressure", "engine.cylinders",
+             # the EA111 end gaps are derived from cold ones (ringsim_ti/thermal_geometry.py)
+             "rings.CR.cold_end_gap", "liner.temperature", "piston.land_height",
+             "liner.material.thermal_expansion", "rings.SR.material.thermal_expansion"]
 PACK_READS = ["rings.CR.tangential_force", "rings.CR.crown_height", "rings.SR.offset",
               "rings.CR.surface.sigma", "rings.CR.material.youngs_modulus",
-              "liner.surface.peklenik", "liner.temperature", "oil.vogel_b",
-              "piston.land_height", "consumption.swirl_ratio", "numerics.profile_nodes"]
+              "liner.surface.peklenik", "liner.oil_supply", "oil.vogel_b",
+              "rings.CR.contact_friction", "consumption.swirl_ratio", "numerics.profile_nodes"]
 
 
 @pytest.fixture(scope="module")

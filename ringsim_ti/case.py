@@ -927,6 +927,7 @@ def case_to_dict(case: Case) -> dict:
         if f.metadata.get("internal"):
             continue
         out[f.name] = _plain(getattr(case, f.name))
+    thermal_geometry.drop_unset(out)
     return out
 
 

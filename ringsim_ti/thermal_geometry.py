@@ -185,6 +185,20 @@ def _drop(lower: dict, upper: dict, pair) -> None:
             lower.pop(other, None)
 
 
+def drop_unset(data: dict) -> None:
+    """Remove (in place) from a case's plain data the members of the thermal pairs that
+    the case does not give ([] lands, 0.0 end gaps: the defaults meaning "not given"),
+    so that the data reads back as a case file (case_to_dict)."""
+    pis = data.get("piston", {})
+    for key in PISTON_PAIR:
+        if pis.get(key) == []:
+            pis.pop(key)
+    for ring in data.get("rings", {}).values():
+        for key in RING_PAIR:
+            if ring.get(key) == 0.0:
+                ring.pop(key)
+
+
 def set_layer(parsed_sets) -> dict:
     """The thermal-pair fields that a list of --set (path, value) writes, as nested
     sections ({"rings": {"CR": {"end_gap": v}}}), for :func:`check_pairs` and

@@ -1,16 +1,19 @@
 """Thermal part-load geometry (ringsim_ti/thermal_geometry.py): hot land diameters and end
 gaps derived from cold references, the input rules of the hot / cold pairs, and the
 EA111 map's cold references against the hot WOT geometry they were fitted to."""
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from ringsim_ti.batch import build_gas_batch
-from ringsim_ti.case import resolve_cases
+from ringsim_ti.case import resolve_cases, validate_case
 from ringsim_ti.cli import main
+from ringsim_ti.errors import InputError
 from ringsim_ti.kernels import gas_layout as gf
-from ringsim_ti.thermal_geometry import hot_end_gap, hot_land_diameter, ring_centres
+from ringsim_ti.thermal_geometry import (derive_hot_geometry, hot_end_gap, hot_land_diameter,
+                                         ring_centres)
 
 from helpers import EA111, ea111_sections, write_case
 
@@ -124,3 +127,14 @@ def test_part_load_has_larger_gaps_and_smaller_lands_than_wot():
         assert all(np.array(part.piston.land_diameter) < wot.piston.land_diameter)
         for r in OLD_HOT_GAP:
             assert part.rings[r].end_gap > wot.rings[r].end_gap, (speed, r)
+
+
+def test_a_resolved_case_validates_again_and_a_python_case_needs_its_hot_values():
+    case = resolve_cases(EA111, only={"2500rpm_25%"})[0]
+    assert validate_case(case) is case           # hot and cold given: derived, not an error
+    bare_cr = dataclasses.replace(case.rings["CR"], end_gap=0.0)
+    bare = dataclasses.replace(case, rings={**case.rings, "CR": bare_cr})
+    with pytest.raises(InputError, match="rings.CR.end_gap = '<missing>': a case built in "
+                                         "Python needs its hot end gap"):
+        validate_case(bare)
+    assert derive_hot_geometry([bare])[0].rings["CR"].end_gap == case.rings["CR"].end_gap

@@ -39,7 +39,7 @@ F52_LAM_MAX = 8.0   # table end and contact cutoff, l = h / sigma_s [-]
 F52_DLAM = 0.01     # table step [-]
 F52_N = int(round(F52_LAM_MAX / F52_DLAM)) + 1  # 801 entries
 
-GT_PRESSURE_CONST = 16.0 * math.sqrt(2.0) * math.pi / 15.0
+from .contact_constants import GT_PRESSURE_CONST, composite_modulus  # noqa: F401
 _SQRT_PI = math.sqrt(math.pi)
 _SQRT_2PI = math.sqrt(2.0 * math.pi)
 _ERFC_SERIES_TERMS = 60
@@ -142,6 +142,39 @@ def f52(lam, tab: ti.template()):
 
 
 @ti.func
+def f52_with_slope(lam, tab: ti.template()) -> ti.math.vec2:
+    """(F_5/2(lam), dF_5/2/dlam) [-] from the same interpolant as :func:`f52`.
+
+    The slope is the derivative of the cubic in ln F_5/2 (exact for the
+    interpolant, so force and stiffness stay consistent); both 0 for
+    lam >= F52_LAM_MAX; lam clamped at 0 (slope of the interpolant there).
+    """
+    l = ti.max(lam, 0.0)
+    val = 0.0
+    slope = 0.0
+    if l < F52_LAM_MAX:
+        u = l / F52_DLAM
+        i0 = ti.cast(ti.floor(u), ti.i32)
+        j = ti.min(ti.max(i0 - 1, 0), F52_N - 4)
+        t = u - j
+        y0 = tab[j]
+        y1 = tab[j + 1]
+        y2 = tab[j + 2]
+        y3 = tab[j + 3]
+        lg = (-y0 * (t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0
+              + y1 * t * (t - 2.0) * (t - 3.0) / 2.0
+              - y2 * t * (t - 1.0) * (t - 3.0) / 2.0
+              + y3 * t * (t - 1.0) * (t - 2.0) / 6.0)
+        dlg = (-y0 * (3.0 * t * t - 12.0 * t + 11.0) / 6.0
+               + y1 * (3.0 * t * t - 10.0 * t + 6.0) / 2.0
+               - y2 * (3.0 * t * t - 8.0 * t + 3.0) / 2.0
+               + y3 * (3.0 * t * t - 6.0 * t + 2.0) / 6.0)
+        val = ti.exp(lg)
+        slope = val * dlg / F52_DLAM
+    return ti.math.vec2(val, slope)
+
+
+@ti.func
 def gt_pressure(h, sigma_s, density, beta, e_prime, tab: ti.template()):
     """Greenwood-Tripp asperity pressure p_c [Pa] at nominal gap h [m].
 
@@ -160,8 +193,3 @@ def gt_area_ratio(h, sigma_s, density, beta):
     """Greenwood-Tripp real contact area fraction A_c/A [-] at nominal gap h [m]."""
     nbs = density * beta * sigma_s
     return math.pi * math.pi * nbs * nbs * f2(h / sigma_s)
-
-
-def composite_modulus(e1, nu1, e2, nu2):
-    """E' [Pa] with 1/E' = (1-nu1^2)/E1 + (1-nu2^2)/E2 (thesis eq. 47). Python helper."""
-    return 1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2)

@@ -685,7 +685,7 @@ def advance_ring_pack_cycle(c: ti.i32, n_steps: ti.i32, max_substeps: ti.i32,
         if ok == 1:
             ok = gf.gas_step(c, step, n_steps, max_substeps, stability_factor, ring_gas, volumes,
                              scalars, p_cyl_table, work, p_trace, mdot_blowby, mdot_blowback,
-                             flank_trace, cycle_totals, status)
+                             flank_trace, cycle_totals, status, tab)
         if ok == 1:
             blowback_step(c, step, n_steps, scalars, face_geom, lube, liner_film, par, p_trace,
                           mdot_blowback, oil_trace, lube_totals)

@@ -95,6 +95,28 @@ def load_traces(cases: list[Case]) -> tuple[np.ndarray, np.ndarray]:
     return p_tab, t_tab
 
 
+def _flank_columns(ring: np.ndarray, cases: list[Case], rname: str, bore, height, col) -> None:
+    """Ring rname's axial-motion columns (kernels/ring_axial.py) of ring_gas[:, k, :]:
+    Greenwood-Tripp flank contact over the side face (E' of ring material and piston
+    alloy, eq. 47), damping, the stated liner friction of the gas flow alone and the
+    radial loads it scales (pretension 2 pi F_t, eq. 24; face area pi bore height)."""
+    from .kernels.contact_constants import composite_modulus, contact_force_scale
+
+    sigma = col(lambda c: c.piston.flank_roughness)
+    e_prime = composite_modulus(col(lambda c: c.rings[rname].material.youngs_modulus),
+                                col(lambda c: c.rings[rname].material.poisson_ratio),
+                                col(lambda c: c.piston.youngs_modulus),
+                                col(lambda c: c.piston.poisson_ratio))
+    ring[:, gf.RG_FLANK_SIGMA] = sigma
+    ring[:, gf.RG_FLANK_CONTACT] = contact_force_scale(
+        ring[:, gf.RG_SIDE_AREA], sigma, col(lambda c: c.piston.flank_summit_density),
+        col(lambda c: c.piston.flank_summit_radius), e_prime)
+    ring[:, gf.RG_FLANK_DAMPING] = col(lambda c: c.piston.flank_damping_ratio)
+    ring[:, gf.RG_FRICTION_COEFF] = col(lambda c: c.rings[rname].gas_model_friction)
+    ring[:, gf.RG_TENSION_LOAD] = 2 * math.pi * col(lambda c: c.rings[rname].tangential_force)
+    ring[:, gf.RG_FACE_AREA] = math.pi * bore * height
+
+
 def build_gas_batch(cases: list[Case]) -> GasBatch:
     """Assemble the labyrinth inputs of all cases (one list pass, then arrays)."""
     names = cases[0].ring_names
@@ -123,6 +145,7 @@ def build_gas_batch(cases: list[Case]) -> GasBatch:
         ring_gas[:, k, gf.RG_MASS] = col(lambda c: c.rings[rname].material.density) * \
             mean_circ * width * height
         ring_gas[:, k, gf.RG_GROOVE_T] = col(lambda c: c.piston.groove_temperature[k])
+        _flank_columns(ring_gas[:, k], cases, rname, bore, height, col)
         volumes[:, 2 * k, gf.VOL_VOLUME] = col(lambda c: c.rings[rname].back_volume)
         volumes[:, 2 * k, gf.VOL_TEMPERATURE] = ring_gas[:, k, gf.RG_GROOVE_T]
         if k < n_gas - 1:

@@ -116,6 +116,26 @@ class Piston:
     flank_seal_gap: float = q("m", "effective gap left between a seated ring and its groove "
                               "flank (flatness and roughness of both faces)", 1.0e-6,
                               lo=0.0, hi=1e-4)
+    # --- flank contact of the rings' axial motion (kernels/ring_axial.py) ---
+    # ring side faces are lapped or ground (Rq ~0.2 um), groove flanks fine-turned
+    # (Rq ~0.3-0.4 um): composite sqrt(0.2^2 + 0.35^2) ~ 0.4 um
+    flank_roughness: float = q("m", "composite rms summit roughness of ring side face and "
+                               "groove flank (Greenwood-Tripp flank contact)", 0.4e-6,
+                               lo=1e-9, hi=1e-5)
+    # ~1e10 m^-2 as for the running faces; with the radius below eta beta sigma = 0.04,
+    # inside Greenwood & Tripp's 0.03-0.05 of engineering surfaces
+    flank_summit_density: float = q("1/m^2", "asperity summit density of the flank pair",
+                                    1.0e10, lo=1e8, hi=1e13)
+    flank_summit_radius: float = q("m", "asperity summit radius of the flank pair", 1.0e-5,
+                                   lo=1e-8, hi=1e-3)
+    youngs_modulus: float = q("Pa", "Young's modulus of the piston alloy at the grooves "
+                              "(eutectic Al-Si, ~75 GPa at 200-250 C)", 7.5e10, lo=1e9, hi=1e12)
+    poisson_ratio: float = q("1", "Poisson's ratio of the piston alloy", 0.33, lo=0.0, hi=0.5,
+                             hi_open=True)
+    # the flank is taken dry (the land and groove oil are not modelled): an oil-wetted
+    # flank absorbs a landing ring's impact; 1 = critically damped, no rebound (stated)
+    flank_damping_ratio: float = q("1", "damping ratio of the flank contact", 1.0, lo=0.0,
+                                   hi=10.0)
     # -- thermal part-load geometry (ringsim_ti/thermal_geometry.py): cold lands and the
     # piston alloy's expansion; Al-Si eutectic piston alloy (AlSi12CuMgNi, MAHLE M124
     # class): mean coefficient 20.5-21.5e-6 1/K from 20 to 200 degC, 21.5-22.5e-6 to
@@ -181,6 +201,12 @@ class Ring:
                             lo=0.0, hi=5e-3)
     contact_friction: float = q("1", "boundary friction coefficient c_f (eq. 49)", 0.2,
                                 lo=0.0, hi=1.0)
+    # the gas flow alone has no films: its rings' axial balance takes liner friction as
+    # this coefficient times the radial load. 0.05 is the cycle mean of friction over
+    # radial load of the coupled model's top ring at 2500 rpm WOT (order of magnitude of
+    # mixed lubrication); the coupled ring pack uses its films' friction instead
+    gas_model_friction: float = q("1", "liner friction coefficient of the gas-flow-only "
+                                  "physics (axial force on the ring)", 0.05, lo=0.0, hi=1.0)
     material: Material = sub(Material, "ring material", library="materials")
     surface: Surface = sub(Surface, "ring running-face surface", library="surfaces")
 
@@ -556,10 +582,6 @@ def _check_case(case: Case, b: _Builder) -> None:
         if abs(ring.offset) >= ring.height:
             b.fail(f"{p}.offset", ring.offset, "parabola offset must lie within the ring height",
                    f"|offset| < {ring.height:g} m")
-        if 2 * pis.flank_seal_gap > ring.side_clearance:
-            b.fail(f"{p}.side_clearance", ring.side_clearance,
-                   "side clearance must be at least twice piston.flank_seal_gap",
-                   f">= {2 * pis.flank_seal_gap:g} m")
         if ring.blade_height and 2 * ring.blade_height > ring.height:
             b.fail(f"{p}.blade_height", ring.blade_height, "two rails must fit in the ring height",
                    f"<= {ring.height / 2:g} m")

@@ -20,8 +20,9 @@ _PACK = frozenset({"ring_pack"})
 _NOTHING = frozenset()
 # The case fields that not every physics reads, by field path or section prefix (ring
 # names written <name>); every other field is read by both. Read off the code: the gas
-# flow alone reads batch.build_gas_batch's inputs (engine, piston lands and grooves, the
-# rings' gap, clearance, width, height, back volume and material density, gas,
+# flow alone reads batch.build_gas_batch's inputs (engine, piston lands, grooves and
+# flanks, the rings' gap, clearance, width, height, back volume, pretension, stated
+# friction and material (mass, flank contact modulus), gas,
 # operating speed / trace / crankcase pressure) and solver.run_cycles' cycle settings;
 # the coupled pack adds lubrication.py, friction.py, consumption.py. operating.load and
 # name label the case (its name, the store). tests/test_field_physics.py runs both
@@ -31,13 +32,11 @@ FIELD_PHYSICS = {
     # piston.land_height places the rings on the liner: read by both where end gaps are
     # derived from cold ones (the liner temperature at each ring's TDC position)
     "rings.<name>.kind": _PACK,
-    "rings.<name>.tangential_force": _PACK,
     "rings.<name>.crown_height": _PACK,
     "rings.<name>.offset": _PACK,
     "rings.<name>.blade_height": _PACK,
     "rings.<name>.contact_friction": _PACK,
-    "rings.<name>.material.youngs_modulus": _PACK,
-    "rings.<name>.material.poisson_ratio": _PACK,
+    "rings.<name>.gas_model_friction": frozenset({"gas_flow"}),   # the pack has its films
     "rings.<name>.surface": _PACK,
     "liner": _PACK,
     # derived hot end gaps take the liner's expansion at each ring (thermal_geometry)
@@ -48,7 +47,6 @@ FIELD_PHYSICS = {
     "oil": _PACK,
     "operating.fuel_flow": _PACK,               # oil consumption per fuel
     "numerics.profile_nodes": _PACK,
-    "numerics.max_period": _PACK,               # the gas flow alone checks one cycle
     "numerics.oil_tolerance": _PACK,
     "numerics.oil_acceleration": _PACK,
     "numerics.newton_tolerance": _PACK,

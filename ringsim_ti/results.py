@@ -48,16 +48,76 @@ def outcome_variables(converged, cycles, period, reasons) -> dict:
     }
 
 
+def _per_ring(gas: GasResult, n_rings: int, cases: list[Case]) -> dict:
+    """The gas flow's per-ring arrays and ring-motion events widened to every ring (NaN:
+    the oil ring, which the gas flow does not model)."""
+    from . import ring_motion as rm
+
+    events = {
+        "lift_off_angle": rm.lift_off_angles(gas.ring_lift, gas.side_clearance,
+                                             gas.crank_angle),
+        "groove_crossings": rm.crossings_per_stroke(gas.ring_lift, gas.side_clearance,
+                                                    gas.crank_angle).astype(float),
+        "collapse_angle": rm.collapse_angles(gas, cases),
+    }
+    out = {}
+    for name in ("ring_lift", "flank_gap_upper", "flank_gap_lower", "leak_end_gap",
+                 "leak_flank", "side_clearance") + tuple(events):
+        a = events[name] if name in events else getattr(gas, name)
+        wide = np.full((a.shape[0], n_rings) + a.shape[2:], np.nan)
+        wide[:, : a.shape[1]] = a
+        out[name] = wide
+    s = out["side_clearance"][:, :, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out["ring_flank"] = np.where(s > 0, 1.0 - 2.0 * out["ring_lift"] / s, 1.0)
+    out["ring_flank"][np.isnan(out["ring_lift"])] = np.nan
+    return out
+
+
+def ring_motion_variables(r: dict) -> dict:
+    """Store variables of the rings' axial motion in their grooves and leak paths."""
+    ring_t = ("case", "ring", "crank_angle")
+    return {
+        "ring_lift": Variable(ring_t, r["ring_lift"], "m", "ring position in its groove: "
+                              "lift of its lower side face above the lower flank (mean "
+                              "planes; side clearance = fully up); NaN not modelled (oil ring)"),
+        "ring_flank": Variable(ring_t, r["ring_flank"], "1", "ring position relative to its "
+                               "flanks, 1 - 2 lift / side clearance: +1 on the lower flank, "
+                               "-1 on the upper, between: in flight (beyond +-1: asperities "
+                               "compressed); NaN not modelled (oil ring)"),
+        "flank_gap_upper": Variable(ring_t, r["flank_gap_upper"], "m", "gap of the upper "
+                                    "flank as its gas flow sees it (the gap the ring leaves "
+                                    "plus piston.flank_seal_gap)"),
+        "flank_gap_lower": Variable(ring_t, r["flank_gap_lower"], "m", "gap of the lower "
+                                    "flank as its gas flow sees it"),
+        "leak_end_gap": Variable(("case", "ring"), r["leak_end_gap"], "kg", "gas mass "
+                                 "through the ring's end gap per cycle and cylinder (+ down)",
+                                 dict(OUTPUT)),
+        "leak_flank": Variable(("case", "ring"), r["leak_flank"], "kg", "gas mass past the "
+                               "ring's lower flank (behind the ring) per cycle and cylinder "
+                               "(+ down)", dict(OUTPUT)),
+        "lift_off_angle": Variable(("case", "ring", "event"), r["lift_off_angle"], "deg",
+                                   "crank angles where the ring crosses the middle of its "
+                                   "groove upwards, lifting off its lower flank (first "
+                                   "events, NaN: none)"),
+        "groove_crossings": Variable(("case", "ring", "stroke"), r["groove_crossings"], "1",
+                                     "crossings of the groove's middle per stroke; 3 or more: "
+                                     "the ring flutters"),
+        "collapse_angle": Variable(("case", "ring", "event"), r["collapse_angle"], "deg",
+                                   "crank angles where a radial collapse begins: gas load on "
+                                   "the running face above pretension plus back pressure "
+                                   "(ringsim_ti.ring_motion; first events, NaN: none)"),
+    }
+
+
 def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tuple[dict, dict]:
     """(coords, variables) of the result store for one batch (lube: a LubeResult, oil: a
     ConsumptionResult, each or None)."""
+    from . import ring_motion as rm
     from .friction import piston_motion
     ring_names = cases[0].ring_names
     n_rings = len(ring_names)
-    # float: the seating is blended over a force band near the switch (an int8 store read
-    # every blended value as 0); NaN for the rings the gas flow does not seat (oil ring)
-    seat = np.full((len(cases), n_rings, gas.crank_angle.size), np.nan)
-    seat[:, : gas.ring_seat.shape[1]] = gas.ring_seat
+    per_ring = _per_ring(gas, n_rings, cases)
     motion = piston_motion(cases, gas.crank_angle)
     coords = {
         "case": Variable(("case",), np.arange(len(cases)), "1", "case index"),
@@ -67,6 +127,10 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tu
                            "labyrinth volume, top to bottom"),
         "ring": Variable(("ring",), np.array(ring_names, dtype=object), "",
                          "ring, top to bottom"),
+        "event": Variable(("event",), np.arange(rm.N_EVENTS), "1",
+                          "index of a ring-motion event within the cycle"),
+        "stroke": Variable(("stroke",), np.array(rm.STROKES, dtype=object), "",
+                           "stroke of the four-stroke cycle, 180 deg each from 0 deg"),
     }
     variables = {
         **case_coordinates([c.name for c in cases], [c.operating.speed for c in cases],
@@ -85,11 +149,7 @@ def store_contents(cases: list[Case], gas: GasResult, lube=None, oil=None) -> tu
         "mdot_blowback": Variable(("case", "crank_angle"), gas.mdot_blowback, "kg/s",
                                   "gas mass flow from the ring pack into the chamber, one "
                                   "cylinder (+ into the chamber)"),
-        "ring_flank": Variable(("case", "ring", "crank_angle"), seat, "1",
-                               "groove flank the ring is seated on: +1 lower, -1 upper, "
-                               "between: blended near the switch of the net axial force "
-                               "(tanh over a force band); NaN not modelled (oil ring)",
-                               {"valid_min": -1.0, "valid_max": 1.0}),
+        **ring_motion_variables(per_ring),
         "blowby": Variable(("case",), gas.blowby, "l/min",
                            "engine blow-by at meter conditions (101325 Pa, 293.73 K, "
                            "M = 28.607 g/mol), all cylinders", dict(OUTPUT)),

@@ -32,11 +32,17 @@ class GasResult:
     p_interring: np.ndarray          # (B, n_vol, n_steps) Pa
     mdot_blowby: np.ndarray          # (B, n_steps) kg/s, + into the crankcase
     mdot_blowback: np.ndarray        # (B, n_steps) kg/s, + into the chamber
-    ring_seat: np.ndarray            # (B, n_gas, n_steps) +1 lower flank, -1 upper flank
+    ring_lift: np.ndarray            # (B, n_gas, n_steps) m above the groove's lower flank
+    flank_gap_upper: np.ndarray      # (B, n_gas, n_steps) m, as the upper flank flow sees it
+    flank_gap_lower: np.ndarray      # (B, n_gas, n_steps) m, as the lower flank flow sees it
+    side_clearance: np.ndarray       # (B, n_gas) m
+    leak_end_gap: np.ndarray         # (B, n_gas) kg per cycle through the ring gap (+ down)
+    leak_flank: np.ndarray           # (B, n_gas) kg per cycle past the lower flank (+ down)
     mass_blowby_cycle: np.ndarray    # (B,) kg per cycle and cylinder into the crankcase
     mass_from_chamber_cycle: np.ndarray  # (B,) kg per cycle and cylinder out of the chamber
     p_state_start: np.ndarray        # (B, n_vol) Pa at 0 deg of the last cycle
     p_state_end: np.ndarray          # (B, n_vol) Pa at 720 deg of the last cycle
+    state_end: np.ndarray            # (B, n_state) the whole state at 720 deg (gas_layout)
     blowby: np.ndarray               # (B,) l/min at meter conditions, engine total
     cycles: np.ndarray               # (B,) int
     converged: np.ndarray            # (B,) int 0/1
@@ -74,17 +80,20 @@ FACE_FAILURES = {   # ring_pack status code: what the case's status says
 
 
 def run_gas(cases: list[Case], batch: GasBatch | None = None, progress=None,
-            arch: str = "cpu") -> GasResult:
+            arch: str = "cpu", start: np.ndarray | None = None) -> GasResult:
     """Run the labyrinth model alone for all cases to cycle convergence.
 
     ``progress``, if given, is called after each cycle with
-    (cycle, n_active, n_converged, n_failed).
+    (cycle, n_active, n_converged, n_failed). ``start``: the (B, n_state) state at
+    0 deg to begin from (another run's GasResult.state_end; default: the cold start).
     """
-    return run_cycles(cases, batch=batch, progress=progress, arch=arch, coupled=False)[0]
+    return run_cycles(cases, batch=batch, progress=progress, arch=arch, coupled=False,
+                      start=start)[0]
 
 
 def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
-               arch: str = "cpu", coupled: bool = True, lube_batch=None, warm=None):
+               arch: str = "cpu", coupled: bool = True, lube_batch=None, warm=None,
+               start: np.ndarray | None = None):
     """Run cycles until each case is periodic; returns (GasResult, LubeResult or None).
 
     coupled=False: gas flow alone; True: the whole ring pack (gas flow,
@@ -101,6 +110,8 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
     crank_step = _shared(cases, lambda c: c.numerics.crank_step, "numerics.crank_step")
     n_steps = int(round(720.0 / crank_step))
     g = _gas_arrays(cases, batch, n_steps)
+    if start is not None:
+        g.p_state[:] = start
     lu = _lube_arrays(cases, batch, lube_batch, warm, g, n_steps) if coupled else None
     conv = _Convergence(cases, g, lu)
     for cycle in range(1, int(conv.max_cycles.max()) + 1):
@@ -126,15 +137,17 @@ def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int):
     """The gas flow's state, traces and totals of a batch (start: crankcase pressure)."""
     from .kernels import gasflow
 
+    from .kernels import contact
+
     B, n_vol, n_gas = batch.n_cases, batch.volumes.shape[1], batch.ring_gas.shape[1]
-    p_state = np.repeat(batch.scalars[:, gasflow.CS_P_CRANKCASE:gasflow.CS_P_CRANKCASE + 1],
-                        n_vol, axis=1)
+    state = start_state(batch)
     n_lanes, lane_block = lanes(B)
     return SimpleNamespace(
-        kernel=gasflow, p_state=p_state, p_start=p_state.copy(),
-        work=np.zeros((B, n_vol, 4)), p_trace=np.zeros((B, n_vol, n_steps)),
+        kernel=gasflow, p_state=state, p_start=state.copy(), n_vol=n_vol,
+        ring_gas=batch.ring_gas.copy(), tab=contact.f52_table(),
+        work=np.zeros((B, state.shape[1], gasflow.N_WORK_COLUMNS)), p_trace=np.zeros((B, n_vol, n_steps)),
         mdot_bb=np.zeros((B, n_steps)), mdot_back=np.zeros((B, n_steps)),
-        seat=np.zeros((B, n_gas, n_steps)), totals=np.zeros((B, gasflow.N_TOTALS)),
+        seat=np.zeros((B, n_gas, n_steps)), totals=np.zeros((B, gasflow.n_totals(n_gas))),
         status=np.zeros(B, dtype=np.int32), n_lanes=n_lanes, lane_block=lane_block,
         max_substeps=int(_shared(cases, lambda c: c.numerics.max_substeps,
                                  "numerics.max_substeps")),
@@ -145,11 +158,25 @@ def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int):
         warm_started=np.zeros(B, dtype=np.int32))
 
 
+def start_state(batch: GasBatch) -> np.ndarray:
+    """(B, n_state) cold start: every volume at crankcase pressure, every ring at rest in
+    the middle of its groove (kernels/gas_layout.py: the state rows)."""
+    from .kernels import gas_layout as gl
+
+    B, n_vol, n_gas = batch.n_cases, batch.volumes.shape[1], batch.ring_gas.shape[1]
+    state = np.zeros((B, gl.n_state(n_vol, n_gas)))
+    state[:, :n_vol] = batch.scalars[:, gl.CS_P_CRANKCASE, None]
+    rows = n_vol + gl.N_RING_STATE * np.arange(n_gas) + gl.ST_LIFT
+    state[:, rows] = 0.5 * np.maximum(batch.ring_gas[:, :, gl.RG_SIDE_CLEARANCE], 0.0)
+    return state
+
+
 def _lube_arrays(cases: list[Case], batch: GasBatch, lube_batch, warm, g, n_steps: int):
     """The ring pack's state (warm-started where a state fits), work rows and traces."""
     from . import warm_start
     from .acceleration import OilAitken
-    from .kernels import contact, equilibrium, reynolds
+    from .kernels import equilibrium, reynolds
+    from .kernels import gas_layout as gf
     from .kernels import ring_pack as rp
     from .lubrication import build_lube_batch
 
@@ -162,8 +189,10 @@ def _lube_arrays(cases: list[Case], batch: GasBatch, lube_batch, warm, g, n_step
     F, n = lube.face_geom.shape[1], lube.n_nodes
     interface, diffusion = evaporation_switches(cases)
     g.warm_started = warm_start.apply(warm, lube, batch, g.p_state)
+    # the films' friction drives the rings' axial motion, not the gas flow's stated model
+    g.ring_gas[:, :, gf.RG_FRICTION_COEFF] = 0.0
     return SimpleNamespace(
-        kernel=rp, lube=lube, tab=contact.f52_table(),
+        kernel=rp, lube=lube, tab=g.tab,
         fwk=np.zeros((B * F, reynolds.N_WK, n)), fout=np.zeros((B * F, reynolds.N_OUT)),
         fres=np.zeros((B * F, equilibrium.N_RES)),
         face_trace=np.zeros((B, F, rp.N_TRACE, n_steps)),
@@ -177,13 +206,13 @@ def _lube_arrays(cases: list[Case], batch: GasBatch, lube_batch, warm, g, n_step
 def _run_one_cycle(g, lu, batch: GasBatch, active: np.ndarray, n_steps: int) -> np.ndarray:
     """One 720-deg cycle of every active case; returns each case's relative change."""
     if lu is None:
-        g.kernel.run_gas_cycle(active, n_steps, g.max_substeps, g.stability, batch.ring_gas,
+        g.kernel.run_gas_cycle(active, n_steps, g.max_substeps, g.stability, g.ring_gas,
                                batch.volumes, batch.scalars, batch.p_cyl_table, g.p_state,
                                g.work, g.p_trace, g.mdot_bb, g.mdot_back, g.seat, g.totals,
-                               g.status, g.n_lanes, g.lane_block)
+                               g.status, g.n_lanes, g.lane_block, g.tab)
         return g.totals[:, g.kernel.CT_CHANGE]
     L, rp = lu.lube, lu.kernel
-    rp.run_ring_pack_cycle(active, n_steps, g.max_substeps, g.stability, batch.ring_gas,
+    rp.run_ring_pack_cycle(active, n_steps, g.max_substeps, g.stability, g.ring_gas,
                            batch.volumes, batch.scalars, batch.p_cyl_table, g.t_gas_table,
                            g.p_state, g.work, g.p_trace, g.mdot_bb, g.mdot_back, g.seat,
                            g.totals, g.status, L.face_geom, L.face_state, L.lube,
@@ -204,10 +233,9 @@ class _Convergence:
         self.tol = np.array([c.numerics.cycle_tolerance for c in cases])
         self.min_cycles = np.array([c.numerics.min_cycles for c in cases])
         self.max_cycles = np.array([c.numerics.max_cycles for c in cases])
-        # limit cycles of several cycles come from the ring pack's film jumps; the gas flow
-        # alone (a smooth ODE) is checked over one cycle, which keeps its batches lean
-        self.max_period = np.array([c.numerics.max_period if lu is not None else 1
-                                    for c in cases])
+        # limit cycles of several cycles come from the ring pack's film jumps and from
+        # the rings' flutter in their grooves (the gas flow alone has it too)
+        self.max_period = np.array([c.numerics.max_period for c in cases])
         self.active = np.ones(B, dtype=np.int32)
         self.cycles = np.zeros(B, dtype=np.int64)
         self.converged = np.zeros(B, dtype=np.int64)
@@ -231,7 +259,8 @@ class _Convergence:
         """What a limit cycle of k > 1 cycles reports as its mean (ringsim_ti.periodic)."""
         g, lu, gk = self.g, self.lu, self.g.kernel
         averaged = [(g.mdot_bb, None), (g.mdot_back, None),
-                    (g.totals, [gk.CT_MASS_IN, gk.CT_MASS_OUT])]
+                    (g.totals, [gk.CT_MASS_IN, gk.CT_MASS_OUT]
+                     + list(range(gk.CT_RING_LEAK, g.totals.shape[1])))]
         if lu is None:
             return averaged
         rp = lu.kernel
@@ -309,10 +338,14 @@ def _results(cases: list[Case], batch: GasBatch, g, lu, conv, n_steps: int,
     gas = GasResult(
         crank_angle=crank, volume_names=batch.volume_names, gas_ring_names=batch.gas_ring_names,
         p_cyl=_table_at(batch.p_cyl_table, crank), p_interring=g.p_trace,
-        mdot_blowby=g.mdot_bb, mdot_blowback=g.mdot_back, ring_seat=g.seat,
+        mdot_blowby=g.mdot_bb, mdot_blowback=g.mdot_back, ring_lift=g.seat,
+        **flank_gaps(g.seat, g.ring_gas), side_clearance=g.ring_gas[:, :, gk.RG_SIDE_CLEARANCE],
+        leak_end_gap=g.totals[:, gk.CT_RING_LEAK::2].copy(),
+        leak_flank=g.totals[:, gk.CT_RING_LEAK + 1::2].copy(),
         mass_blowby_cycle=g.totals[:, gk.CT_MASS_OUT].copy(),
-        mass_from_chamber_cycle=g.totals[:, gk.CT_MASS_IN].copy(), p_state_start=g.p_start,
-        p_state_end=g.p_state,
+        mass_from_chamber_cycle=g.totals[:, gk.CT_MASS_IN].copy(),
+        p_state_start=g.p_start[:, :g.n_vol], p_state_end=g.p_state[:, :g.n_vol],
+        state_end=g.p_state,
         blowby=blowby_l_per_min(g.totals[:, gk.CT_MASS_OUT], speed, cylinders),
         cycles=conv.cycles, converged=conv.converged,
         cycle_change=g.totals[:, gk.CT_CHANGE].copy(),
@@ -402,6 +435,18 @@ def lanes(n_cases: int) -> tuple[int, int]:
         threads = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
         return max(1, min(int(threads or 1), n_cases)), 512
     return max(1, n_cases), 1
+
+
+def flank_gaps(lift: np.ndarray, ring_gas: np.ndarray) -> dict:
+    """The flank gaps [m] the flows see at ring lift (B, n_gas, n_steps): the gap the
+    ring leaves plus the flanks' finish, as kernels/ring_axial.flank_flow_gaps."""
+    from .kernels import gas_layout as gl
+
+    s = ring_gas[:, :, gl.RG_SIDE_CLEARANCE, None]
+    finish = ring_gas[:, :, gl.RG_RESIDUAL, None]
+    held = s <= 0.0
+    return {"flank_gap_upper": finish + np.where(held, 0.0, np.maximum(s - lift, 0.0)),
+            "flank_gap_lower": finish + np.where(held, 0.0, np.maximum(lift, 0.0))}
 
 
 def _table_at(table: np.ndarray, phi_deg: np.ndarray) -> np.ndarray:

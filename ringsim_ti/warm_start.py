@@ -38,7 +38,8 @@ class WarmState:
     """The converged end state of one case (its own rows of the batch arrays)."""
 
     key: np.ndarray          # grid_key of the case it came from
-    p_state: np.ndarray      # (V,) interring pressures at the cycle end [Pa]
+    p_state: np.ndarray      # (n_state,) gas state at the cycle end: interring pressures
+    #                          [Pa], then the rings' axial rows (kernels/gas_layout.py)
     liner_film: np.ndarray   # (NZ,) liner film on the case's own nodes [m]
     face_state: np.ndarray   # (F, N_FACE_STATE)
     film: np.ndarray         # (F, N_FILM, n) film state of the faces (n own nodes at most)
@@ -122,5 +123,5 @@ def nominal_states(cases, arch: str = "cpu", progress=None):
     lube = build_lube_batch(cases)
     res = run_model(cases, progress=progress, arch=arch, batch=gas_batch, lube_batch=lube)
     ok = [bool(res.converged[c]) and res.status[c] == "ok" for c in range(len(cases))]
-    return [end_state(lube, gas_batch, res.gas.p_state_end, c) if ok[c] else None
+    return [end_state(lube, gas_batch, res.gas.state_end, c) if ok[c] else None
             for c in range(len(cases))], res

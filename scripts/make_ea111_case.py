@@ -51,7 +51,7 @@ COLD_DECIMALS = 7
 FUEL_FLOW_WOT = {2500: 7.84, 3000: 9.77, 3500: 10.70, 4000: 11.69, 4500: 12.21, 5000: 12.70}
 # Effective groove-flank seal gap: the one calibrated parameter (fitted on the
 # 100 % load blow-by only, scripts/validate_blowby.py --calibrate).
-SEAL_GAP_DEFAULT = 3.556e-6   # value of the last calibration, in the case files
+SEAL_GAP_DEFAULT = 2.788e-6   # value of the last calibration (axial ring motion), in the case files
 
 
 def piston_temperatures(speed: float, load: float) -> tuple[list[float], list[float]]:

@@ -27,6 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ringsim_ti.case import resolve_cases  # noqa: E402
+from ringsim_ti import ring_motion as rm  # noqa: E402
 from ringsim_ti.model import run_model  # noqa: E402
 from ringsim_ti.plots_measured import read_measured  # noqa: E402
 
@@ -51,6 +52,7 @@ METER_RANGE_L_MIN = (3.0, 150.0)
 GAS_FLOW_SETS = ["numerics.physics=gas_flow", "numerics.cycle_tolerance=1e-4",
                  "numerics.max_cycles=30"]
 EXTRA_SETS: list[str] = []
+LAST_RUN: dict = {}
 
 
 def computed_blowby(case_path: Path, sets=(), loads=(0.5, 0.75, 1.0)) -> dict:
@@ -65,20 +67,68 @@ def computed_blowby(case_path: Path, sets=(), loads=(0.5, 0.75, 1.0)) -> dict:
     for c, bb in zip(picked, result.blowby):
         ld = min(loads, key=lambda x: abs(x - c.operating.load))
         out[ld][SPEEDS.index(int(c.operating.speed))] = bb
+    LAST_RUN.update(cases=picked, gas=result)
     return out
 
 
-def calibrate(case_path: Path, lo=3.0e-6, hi=4.2e-6) -> float:
+def ring_motion_report(cases, gas) -> None:
+    """Which path carries each ring's leak, per load, and where the rings flutter."""
+    loads = np.array([c.operating.load for c in cases])
+    share = gas.leak_end_gap / (gas.leak_end_gap + gas.leak_flank)
+    print("\nshare of each ring's leak through its end gap (the rest passes its lower flank), "
+          "mean over the speeds [%]:")
+    for ld in np.unique(loads):
+        sel = np.isclose(loads, ld)
+        print(f"{int(ld * 100):>4}% " + "  ".join(
+            f"{name} {100 * share[sel, k].mean():5.1f}" for k, name in
+            enumerate(gas.gas_ring_names)))
+    cross = rm.crossings_per_stroke(gas.ring_lift, gas.side_clearance, gas.crank_angle)
+    print(f"\nflutter ({rm.FLUTTER_CROSSINGS} or more crossings of the groove's middle in a "
+          "stroke):")
+    hits = np.argwhere(cross >= rm.FLUTTER_CROSSINGS)
+    for i, k, j in hits:
+        print(f"  {cases[i].name:13s} {gas.gas_ring_names[k]:4s} {rm.STROKES[j]:11s} "
+              f"{int(cross[i, k, j])} crossings")
+    if hits.size == 0:
+        print("  none")
+
+
+def wot_bias(case_path: Path, gaps) -> np.ndarray:
+    """mean(computed - measured) blow-by [l/min] over the 100 % load points for each
+    piston.flank_seal_gap in gaps [m]: every gap's cases in one batch (batch-independent)."""
     measured = np.mean(MEASURED[1.00])
+    picked = []
+    for gap in gaps:
+        cases = resolve_cases(case_path, [f"piston.flank_seal_gap={float(gap)!r}"] + EXTRA_SETS)
+        picked += [c for c in cases if abs(c.operating.load - 1.0) < 1e-9
+                   and int(c.operating.speed) in SPEEDS]
+    result = run_model(picked).gas
+    bad = [f"{c.name}: {s}" for c, s, ok in zip(picked, result.status, result.converged) if not ok]
+    if bad:
+        raise SystemExit("validate_blowby: failed cases:\n  " + "\n  ".join(bad))
+    return result.blowby.reshape(len(gaps), len(SPEEDS)).mean(axis=1) - measured
 
-    def bias(gap):
-        bb = computed_blowby(case_path, [f"piston.flank_seal_gap={gap!r}"] + EXTRA_SETS,
-                             loads=(1.0,))[1.0]
-        b = float(np.mean(bb) - measured)
-        print(f"  flank_seal_gap = {gap:.4e} m: mean(computed - measured) at 100 % = {b:+.3f} l/min")
-        return b
 
-    return optimize.brentq(bias, lo, hi, xtol=1e-9)
+def calibrate(case_path: Path, lo=0.5e-6, hi=6.0e-6, n_scan=56) -> float:
+    """piston.flank_seal_gap [m] with zero mean error at 100 % load: scan [lo, hi] on
+    n_scan points (the response must be smooth and cross zero once), then refine the
+    bracketing interval by Brent's method."""
+    gaps = np.linspace(lo, hi, n_scan)
+    bias = wot_bias(case_path, gaps)
+    steps = np.abs(np.diff(bias))
+    print(f"scan of piston.flank_seal_gap over {lo:.2e} ... {hi:.2e} m ({n_scan} points): "
+          f"mean(computed - measured) at 100 % from {bias[0]:+.3f} to {bias[-1]:+.3f} l/min; "
+          f"largest step between neighbours {steps.max():.4f} l/min = "
+          f"{steps.max() / np.median(steps):.2f} x the median step")
+    crossing = np.flatnonzero(np.sign(bias[:-1]) != np.sign(bias[1:]))
+    if crossing.size != 1:
+        raise SystemExit(f"validate_blowby: the 100 % bias crosses zero {crossing.size} times "
+                         f"on the scan (gaps {gaps[crossing]} m): no unique calibration")
+    i = int(crossing[0])
+    gap = optimize.brentq(lambda g: float(wot_bias(case_path, [g])[0]), gaps[i], gaps[i + 1],
+                          xtol=1e-11)
+    print(f"  refined in [{gaps[i]:.4e}, {gaps[i + 1]:.4e}] m by Brent's method")
+    return gap
 
 
 def report(computed: dict) -> bool:
@@ -136,7 +186,9 @@ def main() -> int:
         gap = calibrate(args.case)
         print(f"calibrated piston.flank_seal_gap = {gap:.4e} m")
         return 0
-    return 0 if report(computed_blowby(args.case, EXTRA_SETS)) else 1
+    ok = report(computed_blowby(args.case, EXTRA_SETS))
+    ring_motion_report(LAST_RUN["cases"], LAST_RUN["gas"])
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

@@ -173,13 +173,13 @@ def test_open_store_refuses_other_versions_and_foreign_files(tmp_path, two_point
 
 
 def test_an_unused_override_is_the_cli_error_or_a_warning(capsys, two_points, tmp_path):
-    over = {"rings.CR.tangential_force": np.float64(12.0)}    # the gas flow does not read it
+    over = {"rings.CR.crown_height": np.float64(2.0e-6)}    # the gas flow does not read it
     with pytest.raises(InputError) as exc:
         rs.load_cases(two_points, overrides=over)
     code, _, err = _cli(capsys, ["run", str(two_points), "--set",
-                                 "rings.CR.tangential_force=12.0", "-o", str(tmp_path / "x.h5")])
+                                 "rings.CR.crown_height=2e-06", "-o", str(tmp_path / "x.h5")])
     assert code == 2 and err.strip() == f"ringsim: error: {exc.value.message()}"
     assert 'not read by numerics.physics = "gas_flow" (used by "ring_pack")' in err
     with pytest.warns(UserWarning, match="accepted"):
         cases = rs.load_cases(two_points, overrides=over, allow_unused=True)
-    assert cases[0].rings["CR"].tangential_force == 12.0
+    assert cases[0].rings["CR"].crown_height == 2.0e-6

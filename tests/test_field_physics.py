@@ -34,9 +34,14 @@ GAS_READS = ["rings.CR.end_gap", "rings.CR.side_clearance", "rings.CR.width",
              "gas.kappa", "operating.crankcase_pressure", "engine.cylinders",
              # the EA111 end gaps are derived from cold ones (ringsim_ti/thermal_geometry.py)
              "rings.CR.cold_end_gap", "liner.temperature", "piston.land_height",
-             "liner.material.thermal_expansion", "rings.SR.material.thermal_expansion"]
-PACK_READS = ["rings.CR.tangential_force", "rings.CR.crown_height", "rings.SR.offset",
-              "rings.CR.surface.sigma", "rings.CR.material.youngs_modulus",
+             "liner.material.thermal_expansion", "rings.SR.material.thermal_expansion",
+             # the rings' axial motion (kernels/ring_axial.py): pretension and stated friction,
+             # the flank contact's modulus and roughness
+             "rings.CR.tangential_force", "rings.CR.gas_model_friction",
+             "rings.CR.material.youngs_modulus", "piston.flank_roughness",
+             "piston.flank_damping_ratio"]
+PACK_READS = ["rings.CR.crown_height", "rings.SR.offset", "liner.material.youngs_modulus",
+              "rings.CR.surface.sigma", "rings.SR.surface.summit_radius",
               "liner.surface.peklenik", "liner.oil_supply", "oil.vogel_b",
               "rings.CR.contact_friction", "consumption.swirl_ratio", "numerics.profile_nodes"]
 
@@ -127,7 +132,7 @@ def test_every_declared_path_names_fields():
 
 def test_fields_unused_by_the_gas_flow_leave_it_bit_identical(case_file):
     unused = [p for p in leaf_paths() if "gas_flow" not in field_physics(p)]
-    assert len(unused) > 30 and "rings.CR.tangential_force" in unused
+    assert len(unused) > 30 and "rings.CR.crown_height" in unused
     out = run_variants(case_file, "gas_flow", unused + GAS_READS)
     base, rest = out[0], out[1:]
     for path, got in zip(unused, rest):
@@ -159,11 +164,11 @@ def test_table_paths_take_the_physics_of_their_fields():
 def test_check_unused_takes_cases_or_case_file_data(case_file):
     data, _ = ea111_sections()                      # gas flow
     with pytest.raises(InputError) as exc:
-        check_unused(data, {"rings.CR.tangential_force": 12.0})
-    assert exc.value.field == "rings.CR.tangential_force"
+        check_unused(data, {"rings.CR.crown_height": 2.0e-6})
+    assert exc.value.field == "rings.CR.crown_height"
     assert 'numerics.physics = "gas_flow" (used by "ring_pack")' in exc.value.reason
     cases = resolve_cases(case_file, ["numerics.physics=ring_pack"])
-    assert check_unused(cases, ["rings.CR.tangential_force=12"]) == []
+    assert check_unused(cases, ["rings.CR.crown_height=2e-6"]) == []
     warned = check_unused(data, ["oil=0W20", "rings.CR.end_gap=3e-4"], allow_unused=True)
     assert len(warned) == 1 and warned[0].startswith("--set: oil = '0W20': not read by")
     # an override of the physics itself selects it, in the data or among the overrides
@@ -179,16 +184,16 @@ def _cli(capsys, argv):
 
 
 def test_cli_refuses_an_unused_set_in_one_line(case_file, capsys):
-    argv = ["check", str(case_file), "--set", "rings.CR.tangential_force=12"]
+    argv = ["check", str(case_file), "--set", "rings.CR.crown_height=2e-06"]
     code, out, err = _cli(capsys, argv)
     assert code == 2 and out == ""
-    assert err == ('ringsim: error: --set: rings.CR.tangential_force = 12: not read by '
+    assert err == ('ringsim: error: --set: rings.CR.crown_height = 2e-06: not read by '
                    'numerics.physics = "gas_flow" (used by "ring_pack"); --allow-unused '
                    'accepts it\n')
     code, out, err = _cli(capsys, argv + ["--allow-unused"])
     assert code == 0 and "1 case(s)" in out
     assert err.count("\n") == 1 and err.startswith("ringsim: warning: --set: rings.CR."
-                                                   "tangential_force = 12: not read by")
+                                                   "crown_height = 2e-06: not read by")
     # the same field is read once the --set selects the coupled pack
     code, _, err = _cli(capsys, argv + ["--set", "numerics.physics=ring_pack"])
     assert code == 0 and err == ""

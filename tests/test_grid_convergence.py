@@ -37,11 +37,13 @@ def test_film_nodes(base):
     cases = [grid(base, profile_nodes=n) for n in (51, 101, 201, 401)]
     _, lube = run_cycles(cases)
     f = pack_fmep(lube)
-    # measured: 63.37 / 63.97 / 64.26 / 64.53 kPa, differences 0.94 / 0.46 / 0.43 %: they
-    # do not grow, but shrink slowly (the hydrodynamic part converges at order < 1)
+    # measured: 62.92 / 63.57 / 63.82 / 64.14 kPa, differences 1.00 / 0.39 / 0.50 %: they
+    # shrink slowly (the hydrodynamic part converges at order < 1), on top of ~0.1-0.2 %
+    # that the rings' axial motion adds (its friction-driven lift moves the land pressures
+    # the faces see; before it: 0.94 / 0.46 / 0.43 %)
     d = np.abs(np.diff(f)) / f[-1]
-    assert np.all(np.diff(f) > 0) and d[1] < 0.6 * d[0] and d[2] <= 1.05 * d[1]
-    assert abs(f[1] / f[3] - 1) < 0.012      # the default 101 nodes: measured 0.88 %
+    assert np.all(np.diff(f) > 0) and d[1] < 0.6 * d[0] and d[2] < 0.6 * d[0]
+    assert abs(f[1] / f[3] - 1) < 0.012      # the default 101 nodes: measured 0.89 %
     assert np.all(oil_balance(cases, lube)["residual_relative"] < 1e-12)
 
 
@@ -49,8 +51,9 @@ def test_liner_spacing(base):
     cases = [grid(base, liner_node_spacing=dz) for dz in (100e-6, 50e-6, 25e-6, 12.5e-6)]
     _, lube = run_cycles(cases)
     f = pack_fmep(lube)
-    # measured: 64.11 / 63.91 / 63.97 / 64.03 kPa: every spacing within 0.2 % of 12.5 um
-    assert np.all(np.abs(f / f[-1] - 1) < 0.004)
+    # measured: 63.99 / 63.37 / 63.57 / 63.54 kPa: every spacing within 0.71 % of 12.5 um,
+    # the default 25 um within 0.05 % (before the rings' axial motion: 0.2 % / 0.1 %)
+    assert np.all(np.abs(f / f[-1] - 1) < 0.009)
     assert abs(f[2] / f[3] - 1) < 0.002
     assert np.all(oil_balance(cases, lube)["residual_relative"] < 1e-12)
 

@@ -152,7 +152,8 @@ def test_same_seed_bit_identical_other_chunking(lhs_store, base, tmp_path):
     run_study(study, out, chunk_samples=5)              # one batch instead of three
     with h5py.File(lhs_store) as a, h5py.File(out) as b:
         for name in ("rings.CR.end_gap", "blowby", "p_interring_max", "cycles", "spearman"):
-            assert np.array_equal(a[name][()], b[name][()]), name
+            # NaN where an output is not modelled (the oil ring's leak paths: spearman NaN)
+            assert np.array_equal(a[name][()], b[name][()], equal_nan=True), name
 
 
 def test_grid_design_full_factorial(base, tmp_path):
@@ -193,10 +194,10 @@ def test_saltelli_study_writes_sobol_indices(base, tmp_path):
     distribution = "uniform"
     lower = 0.35e-3
     upper = 0.55e-3
-    [parameters."rings.CR.tangential_force"]
+    [parameters."rings.CR.crown_height"]
     distribution = "uniform"
-    lower = 9.0
-    upper = 13.0
+    lower = 1.5e-6
+    upper = 2.1e-6
     """
     study = load_study(write_study(tmp_path, base, body), allow_unused=True)
     assert study.n_samples == 4 * (2 + 2)
@@ -206,7 +207,7 @@ def test_saltelli_study_writes_sobol_indices(base, tmp_path):
         assert f["sobol_first"].shape == f["sobol_total"].shape == (1, len(f["output"]), 2)
         outputs = list(f["output"].asstr()[()])
         st = f["sobol_total"][0, outputs.index("blowby")]
-    # the tangential force does not enter the gas flow: its total index is zero
+    # the crown height does not enter the gas flow: its total index is zero
     assert st[1] == pytest.approx(0.0, abs=1e-12)
     assert st[0] > 0.5
 
@@ -370,18 +371,18 @@ def test_example_study_files_load():
 
 
 def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys):
-    """max_cycles = 2 cannot reach periodicity; flank seal gap 20 um with SR side
-    clearance 30 um breaks the case-file rule clearance >= 2 x gap. Those cases are
-    marked, the others equal the case run alone."""
+    """max_cycles = 2 cannot reach periodicity; a cold SR end gap of 0.15 mm in a ring of
+    expansion coefficient 20e-6 1/K butts hot (the case-file rule hot end gap > 0; each
+    value alone is valid). Those cases are marked, the others equal the case run alone."""
     body = """
     [design]
     kind = "grid"
     [parameters."numerics.max_cycles"]
     values = [2, 30]
-    [parameters."piston.flank_seal_gap"]
-    values = [3.556e-6, 20e-6]
-    [parameters."rings.SR.side_clearance"]
-    values = [30e-6, 40e-6]
+    [parameters."rings.SR.cold_end_gap"]
+    values = [0.15e-3, 0.5657e-3]
+    [parameters."rings.SR.material.thermal_expansion"]
+    values = [11.7e-6, 20e-6]
     """
     path = write_study(tmp_path, base, body)
     out = tmp_path / "fail.h5"
@@ -393,9 +394,9 @@ def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys
         codes = f["status"][()]
         conv = f["converged"][()]
         bb = f["blowby"][()]
-    for i, (mc, gap, sc) in enumerate(values):
-        if 2 * gap > sc:
-            assert status[i].startswith("invalid input:") and "side_clearance" in status[i]
+    for i, (mc, gap, alpha) in enumerate(values):
+        if gap < 0.2e-3 and alpha > 15e-6:
+            assert status[i].startswith("invalid input:") and "cold_end_gap" in status[i]
             assert conv[i] == 0 and np.isnan(bb[i]) and codes[i] == 3       # rejected
         elif mc == 2:
             assert status[i].startswith("not periodic after 2 cycles") and conv[i] == 0
@@ -404,11 +405,12 @@ def test_failed_and_invalid_cases_are_marked_and_isolated(base, tmp_path, capsys
             assert status[i] == "ok" and conv[i] == 1 and codes[i] == 0
     assert sum(s == "ok" for s in status) == 3
     # an ok case equals the same case run alone
-    i = next(i for i, (mc, gap, sc) in enumerate(values) if mc == 30 and gap == 20e-6 and sc == 40e-6)
+    i = next(i for i, (mc, gap, alpha) in enumerate(values)
+             if mc == 30 and gap > 0.2e-3 and alpha > 15e-6)
     args = ["run", str(base), "-o", str(tmp_path / "one.h5"), "-q",
             "--set", f"numerics.max_cycles={int(values[i, 0])}",
-            "--set", f"piston.flank_seal_gap={float(values[i, 1])!r}",
-            "--set", f"rings.SR.side_clearance={float(values[i, 2])!r}"]
+            "--set", f"rings.SR.cold_end_gap={float(values[i, 1])!r}",
+            "--set", f"rings.SR.material.thermal_expansion={float(values[i, 2])!r}"]
     assert cli.main(args) == 0
     capsys.readouterr()
     with h5py.File(tmp_path / "one.h5") as f:

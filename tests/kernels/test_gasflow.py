@@ -17,6 +17,7 @@ from ringsim_ti import solver
 from ringsim_ti.batch import build_gas_batch
 from ringsim_ti.case import resolve_cases
 from ringsim_ti.constants import R_UNIVERSAL
+from ringsim_ti.kernels import contact
 from ringsim_ti.kernels import gasflow as gf
 
 from helpers import GAS_FLOW_SETS
@@ -26,7 +27,7 @@ EA111 = ROOT / "cases" / "ea111" / "engine_map.toml"
 
 R_GAS = R_UNIVERSAL / 0.028607  # specific gas constant of the blow-by gas (eq. 119)
 KAPPA = 1.4
-SEAT_BAND = 2.0  # N, seating blend width stated in the kernels.gasflow docstring
+F52_AT_ZERO = 2.0 ** 0.75 * math.gamma(1.75) / math.sqrt(2.0 * math.pi)  # GT F_5/2(0)
 
 
 # ------------------------------------------------------------------ helpers
@@ -169,39 +170,59 @@ def test_mass_conservation_over_last_cycle(ea111_cases):
 def test_mass_conservation_while_filling(ea111_cases):
     """Same balance in a cycle where the stored mass changes a lot: the pack,
     at crankcase pressure, is filled from a chamber held at 20 bar (one cycle
-    of the kernel directly), so the check is not 0 = 0."""
+    of the kernel directly), so the check is not 0 = 0. The rings' leak rows
+    close it too: the last ring's gap and lower flank carry all that leaves."""
     case = by_name(ea111_cases, "3000rpm_50%")
     b = build_gas_batch([case])
     b.p_cyl_table[:] = 20.0e5
     n_steps, n_vol, n_gas = 720, b.volumes.shape[1], b.ring_gas.shape[1]
-    p_state = np.full((1, n_vol), b.scalars[0, gf.CS_P_CRANKCASE])
-    p0 = p_state.copy()
-    totals = np.zeros((1, gf.N_TOTALS))
+    state = solver.start_state(b)
+    p0 = state[:, :n_vol].copy()
+    totals = np.zeros((1, gf.n_totals(n_gas)))
     status = np.zeros(1, dtype=np.int32)
     gf.run_gas_cycle(np.ones(1, dtype=np.int32), n_steps, 20000, 0.5, b.ring_gas, b.volumes,
-                     b.scalars, b.p_cyl_table, p_state, np.zeros((1, n_vol, 4)),
+                     b.scalars, b.p_cyl_table, state,
+                     np.zeros((1, state.shape[1], gf.N_WORK_COLUMNS)),
                      np.zeros((1, n_vol, n_steps)), np.zeros((1, n_steps)),
                      np.zeros((1, n_steps)), np.zeros((1, n_gas, n_steps)), totals, status,
-                     1, 1)
+                     1, 1, contact.f52_table())
     assert status[0] == gf.STATUS_OK
-    stored = gas_mass(b, p_state) - gas_mass(b, p0)
+    stored = gas_mass(b, state[:, :n_vol]) - gas_mass(b, p0)
     net = totals[0, gf.CT_MASS_IN] - totals[0, gf.CT_MASS_OUT]
     assert stored[0] > 1e-3 * totals[0, gf.CT_MASS_IN]  # the fill is a visible part of the throughput
     assert abs(stored[0] - net) < 1e-9 * totals[0, gf.CT_MASS_IN]
+    last = gf.CT_RING_LEAK + 2 * (n_gas - 1)
+    leak_out = totals[0, last] + totals[0, last + 1]
+    assert abs(leak_out - totals[0, gf.CT_MASS_OUT]) < 1e-12 * totals[0, gf.CT_MASS_IN]
+    assert totals[0, last] > 0 and totals[0, last + 1] > 0
 
 
 # ------------------------------------------------------------------ steady state
-def steady_reference(case, p_chamber):
-    """Steady pressures (behind CR, second land, behind SR) for a constant
-    chamber pressure, solved with scipy from eq. 10-17 and the case's own
-    geometry (not the batch arrays). Rings without mass seat by gas force
-    alone, F = (p_above - p_below) A_side / 2 with A_side = pi (D - w) w,
-    towards the lower flank. Seating as the kernels.gasflow docstring states:
-    the seated flank keeps the residual gap, the other opens to side
-    clearance minus residual, the two blended by s = tanh(F / 2 N):
-    h_upper = res + (1 + s)/2 (open - res), h_lower = res + (1 - s)/2 (open - res).
-    At 20 bar s = 1 to rounding (F ~ 100 N); at 3 bar the second ring has
-    F ~ 4 N, so the blend matters there."""
+def static_lift(force_down, clearance, sigma, scale):
+    """Lift [m] at which the flank contacts carry force_down [N]: Greenwood-Tripp with the
+    exact F_5/2 (scipy), continued linearly with the slope at 0 below a zero gap
+    (kernels/ring_axial.py)."""
+    def contact_force(gap):
+        lam = gap / sigma
+        if lam >= 0:
+            return scale * float(contact.f52_exact(np.array([lam]))[0])
+        slope = -2.5 * 2.0 ** 0.25 * math.gamma(1.25) / math.sqrt(2.0 * math.pi)  # -5/2 F_3/2(0)
+        return scale * (F52_AT_ZERO + slope * lam)
+
+    def net(z):
+        return contact_force(z) - contact_force(clearance - z) - force_down
+    return optimize.brentq(net, -5 * sigma, clearance + 5 * sigma, xtol=1e-16, rtol=1e-15)
+
+
+def steady_reference(case, p_chamber, clearances):
+    """Steady pressures (behind CR, second land, behind SR) and ring lifts for a constant
+    chamber pressure and a piston at rest, solved with scipy from eq. 10-17 and the
+    ring_axial docstring's statics, from the case's own geometry (not the batch arrays):
+    gas on the side faces A (pbar(p_above, p_back) - pbar(p_back, p_below)) with
+    pbar(p1, p2) = (2/3)(p1^2 + p1 p2 + p2^2)/(p1 + p2), A = pi (D - w) w; the lift
+    where the Greenwood-Tripp flank contacts carry it; flank gaps = finish + lift
+    (lower), finish + clearance - lift (upper); a ring with no clearance keeps the
+    finish on both flanks."""
     bore = case.engine.bore
     r_gas = R_UNIVERSAL / case.gas.molar_mass
     kappa = case.gas.kappa
@@ -223,19 +244,39 @@ def steady_reference(case, p_chamber):
         circ = math.pi * (bore - rings[k].width)
         return (p_1 ** 2 - p_2 ** 2) * h ** 3 * circ / (24 * eta * r_gas * t * rings[k].width)
 
-    res_gap = pst.flank_seal_gap
+    def pbar(p1, p2):
+        return 2.0 / 3.0 * (p1 * p1 + p1 * p2 + p2 * p2) / (p1 + p2)
 
-    def flank_gaps(k, p_above, p_below):
-        side_area = math.pi * (bore - rings[k].width) * rings[k].width
-        s = math.tanh(0.5 * (p_above - p_below) * side_area / SEAT_BAND)
-        h_open = rings[k].side_clearance - res_gap
-        return (res_gap + 0.5 * (1 + s) * (h_open - res_gap),
-                res_gap + 0.5 * (1 - s) * (h_open - res_gap), s)
+    def e_prime(k):
+        m = rings[k].material
+        return 1.0 / ((1 - m.poisson_ratio ** 2) / m.youngs_modulus
+                      + (1 - pst.poisson_ratio ** 2) / pst.youngs_modulus)
+
+    def lift(k, p_above, p_back, p_below):
+        s = clearances[k]
+        if s <= 0:
+            return 0.0
+        area = math.pi * (bore - rings[k].width) * rings[k].width
+        sig = pst.flank_roughness
+        nbs = pst.flank_summit_density * pst.flank_summit_radius * sig
+        scale = area * 16 * math.sqrt(2) * math.pi / 15 * nbs ** 2 * math.sqrt(
+            sig / pst.flank_summit_radius) * e_prime(k)
+        force = area * (pbar(p_above, p_back) - pbar(p_back, p_below))
+        return static_lift(force, s, sig, scale)
+
+    def flank_gaps(k, z):
+        s = clearances[k]
+        fin = pst.flank_seal_gap
+        if s <= 0:
+            return fin, fin
+        return fin + max(s - z, 0.0), fin + max(z, 0.0)
 
     def residuals(x):
         p_b0, p_l1, p_b1 = x * 1e5
-        hu0, hl0, _ = flank_gaps(0, p_chamber, p_l1)
-        hu1, hl1, _ = flank_gaps(1, p_l1, p_cc)
+        z0 = lift(0, p_chamber, p_b0, p_l1)
+        z1 = lift(1, p_l1, p_b1, p_cc)
+        hu0, hl0 = flank_gaps(0, z0)
+        hu1, hl1 = flank_gaps(1, z1)
         up0 = flank_flow(0, p_chamber, p_b0, hu0)
         lo0 = flank_flow(0, p_b0, p_l1, hl0)
         g0 = gap_flow(0, p_chamber, p_l1, pst.land_temperature[0])
@@ -251,39 +292,50 @@ def steady_reference(case, p_chamber):
     # that the mass balances are met to ~1e-12 of the top-gap flow
     assert np.abs(residuals(sol.x)).max() < 1e-11, sol.message
     p = sol.x * 1e5
-    seats = (flank_gaps(0, p_chamber, p[1])[2], flank_gaps(1, p[1], p_cc)[2])
-    # pressure ratios of the two gaps (which orifice branch each is on) and seating
-    return p, (p[1] / p_chamber, p_cc / p[1]), seats
+    lifts = (lift(0, p_chamber, p[0], p[1]), lift(1, p[1], p[2], p_cc))
+    # pressure ratios of the two gaps (which orifice branch each is on) and lifts
+    return p, (p[1] / p_chamber, p_cc / p[1]), lifts
 
 
-@pytest.mark.parametrize("p_chamber", [20.0e5, 3.0e5])
-def test_steady_state_vs_scipy_root(ea111_cases, p_chamber):
-    case = with_numerics(by_name(ea111_cases, "2500rpm_25%"), max_cycles=40, min_cycles=2,
-                         cycle_tolerance=1e-11)
+def _at_rest(case, p_chamber, clearances):
+    """The case's batch with a constant chamber pressure and the piston at rest (a crank
+    radius of 1e-15 m: no inertia, no sliding, the zero-speed limit)."""
     b = build_gas_batch([case])
     b.p_cyl_table[:] = p_chamber
-    b.ring_gas[..., gf.RG_MASS] = 0.0      # seat by gas force only
-    b.ring_gas[..., gf.RG_FRICTION_AXIAL] = 0.0
+    b.scalars[:, gf.CS_CRANK_RADIUS] = 1.0e-15
+    b.ring_gas[0, :, gf.RG_SIDE_CLEARANCE] = clearances
+    return b
+
+
+@pytest.mark.parametrize("p_chamber, clearances, mass_factor", [
+    (20.0e5, None, 1.0), (3.0e5, None, 1.0), (20.0e5, (0.0, 0.0), 1.0), (3.0e5, None, 1e3)])
+def test_steady_state_vs_scipy_root(ea111_cases, p_chamber, clearances, mass_factor):
+    """Zero-speed limit: the rings settle where their flank contacts carry the gas force
+    and the flows balance (the quasi-static seated result), a 1000 x heavier ring too;
+    with no side clearance the flank-sealed result (both flanks at the finish gap)."""
+    case = with_numerics(by_name(ea111_cases, "2500rpm_25%"), max_cycles=40, min_cycles=2,
+                         cycle_tolerance=1e-11)
+    clearances = clearances or tuple(case.rings[n].side_clearance for n in case.ring_names[:2])
+    b = _at_rest(case, p_chamber, clearances)
+    b.ring_gas[..., gf.RG_MASS] *= mass_factor
     res = solver.run_gas([case], batch=b)
     assert res.status == ["ok"] and res.converged[0] == 1
-    p_ref, (pr_gap0, pr_gap1), seats = steady_reference(case, p_chamber)
+    p_ref, (pr_gap0, pr_gap1), lifts = steady_reference(case, p_chamber, clearances)
     # both ring gaps outside the kernel's linear band, so the reference need not model it
     assert pr_gap0 < 1 - 10 * gf.EPS_LINEAR and pr_gap1 < 1 - 10 * gf.EPS_LINEAR
     if p_chamber < 5e5:  # the low-pressure point puts the second gap on the subsonic branch
         assert pr_gap0 < laval_ratio(KAPPA) < pr_gap1
     else:                # ... the high-pressure point chokes both gaps
         assert pr_gap0 < laval_ratio(KAPPA) and pr_gap1 < laval_ratio(KAPPA)
-    # seating recorded by the kernel = the reference's blend (flat: steady state)
+    # the rings sit on their lower flanks, in the asperities (a few sigma), all cycle
+    sigma = case.piston.flank_roughness
     for k in range(2):
-        np.testing.assert_allclose(res.ring_seat[0, k], seats[k], rtol=1e-6)
-    if p_chamber > 5e5:
-        assert min(seats) == 1.0   # fully on the lower flanks
-    else:
-        assert 0.5 < seats[1] < 0.999  # the blend is exercised
-    # a fixed point of the ODE is a fixed point of RK4; convergence to 1e-11 of
-    # the peak per cycle leaves ~1e-10 relative; allow 1e-6 (the brief's target)
+        np.testing.assert_allclose(res.ring_lift[0, k], lifts[k], rtol=0, atol=1e-6 * sigma)
+        if clearances[k] > 0:
+            assert 0 < lifts[k] < 6 * sigma
+    # a fixed point of the ODE is a fixed point of the scheme; convergence to 1e-11 of
+    # the peak per cycle leaves ~1e-10 relative; allow 1e-6
     np.testing.assert_allclose(res.p_state_end[0], p_ref, rtol=1e-6)
-    # and the whole recorded cycle sits there
     np.testing.assert_allclose(res.p_interring[0], p_ref[:, None] * np.ones((1, 720)), rtol=1e-6)
 
 
@@ -291,7 +343,7 @@ def test_steady_state_vs_scipy_root(ea111_cases, p_chamber):
 def _eight_cases(ea111_cases):
     names = ["2500rpm_25%", "2500rpm_100%", "3500rpm_50%", "4000rpm_75%", "5000rpm_25%",
              "5000rpm_100%"]
-    cases = [with_numerics(by_name(ea111_cases, n), max_cycles=4, min_cycles=2)
+    cases = [with_numerics(by_name(ea111_cases, n), max_cycles=20, min_cycles=2)
              for n in names]
     base = cases[2]
     for i, (cr, sr) in enumerate(((0.15e-3, 0.45e-3), (0.30e-3, 0.90e-3))):
@@ -317,6 +369,9 @@ def test_batch_equals_single(ea111_cases):
         np.testing.assert_allclose(together.mdot_blowby[i], alone.mdot_blowby[0], rtol=1e-12,
                                    atol=0)
         np.testing.assert_allclose(together.blowby[i], alone.blowby[0], rtol=1e-12)
+        np.testing.assert_allclose(together.ring_lift[i], alone.ring_lift[0], rtol=1e-12)
+        np.testing.assert_allclose(together.leak_end_gap[i], alone.leak_end_gap[0], rtol=1e-12)
+        np.testing.assert_allclose(together.leak_flank[i], alone.leak_flank[0], rtol=1e-12)
 
 
 @pytest.mark.parametrize("failure", ["nan_trace", "tiny_back_volume"])

@@ -8,7 +8,7 @@ validates a case) without importing Taichi and the kernel modules.
 RG_GAP_AREA = 0            # m^2, orifice area of the ring gap (eq. 11)
 RG_FLANK_LENGTH = 1        # m, radial length of the groove flank path
 RG_SIDE_CLEARANCE = 2      # m, total axial clearance in the groove
-RG_RESIDUAL = 3            # m, flank gap left when seated
+RG_RESIDUAL = 3            # m, flanks' finish, added to the gap the ring's position leaves
 RG_CIRCUMFERENCE = 4       # m, mean circumference of the flank path
 RG_SIDE_AREA = 5           # m^2, axial face area of the ring
 RG_MASS = 6                # kg, ring mass

@@ -39,7 +39,8 @@ Flank contact: dry flank, Greenwood-Tripp asperity contact (stated model)
     stiffness: zeta = 1 makes each landing critically damped (the oil-wetted
     flank absorbs the impact; a stated choice, not a measured one), and the
     damping vanishes with the contact as the ring lifts off. The gas in the
-    flank gap carries no squeeze force (its viscosity is ~1e-5 of the oil's).
+    flank gap is given no squeeze force (eq. 17: ~2.5e-5 Pa s at 500 K, about
+    1/200 of the hot oil's viscosity, and compressible).
 
 What the flank flows see
     h = h_finish + max(g, 0): the gap the ring's position leaves plus the
@@ -54,16 +55,11 @@ Integration
 Limits
     s <= 0: the ring is held (z = w = 0) and both flanks keep h_finish.
 """
-import math
-
 import taichi as ti
 
 from .contact import f52_with_slope
 from .contact_constants import contact_force_scale  # noqa: F401  (A K E', batch assembly)
 
-# F_n(0) = 2^((n-1)/2) Gamma((n+1)/2) / sqrt(2 pi); dF_5/2/dl = -(5/2) F_3/2 (Greenwood-Tripp)
-F52_AT_ZERO = 2.0 ** 0.75 * math.gamma(1.75) / math.sqrt(2.0 * math.pi)
-F32_AT_ZERO = 2.0 ** 0.25 * math.gamma(1.25) / math.sqrt(2.0 * math.pi)
 STAGE_ITERATIONS = 60       # Newton steps of an implicit stage (free flight needs 1)
 STAGE_APPROACH = 3.0        # Newton moves freely to this gap from a flank, in sigma_f ...
 STAGE_CLAMP = 2.0           # ... and at most this much further per step, in sigma_f

@@ -113,8 +113,9 @@ class Piston:
     land_height: list[float] = q("m", "axial height of each land, same order (top land above "
                                  "the top ring, then the land above each further ring)",
                                  lo=0.0, hi=0.05, lo_open=True)
-    flank_seal_gap: float = q("m", "effective gap left between a seated ring and its groove "
-                              "flank (flatness and roughness of both faces)", 1.0e-6,
+    flank_seal_gap: float = q("m", "flanks' finish: the smallest gap the gas finds between "
+                              "ring side and groove flank (flatness and roughness of both "
+                              "faces), added to the gap the ring's position leaves", 1.0e-6,
                               lo=0.0, hi=1e-4)
     # --- flank contact of the rings' axial motion (kernels/ring_axial.py) ---
     # ring side faces are lapped or ground (Rq ~0.2 um), groove flanks fine-turned

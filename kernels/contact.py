@@ -119,26 +119,9 @@ def f52(lam, tab: ti.template()):
     """Greenwood-Tripp F_5/2(lam) [-] from the ln-table ``tab`` of :func:`f52_table`.
 
     Cubic (4-point Lagrange) interpolation of ln F_5/2; lam clamped at 0;
-    0 for lam >= F52_LAM_MAX.
+    0 for lam >= F52_LAM_MAX (the value of :func:`f52_with_slope`).
     """
-    l = ti.max(lam, 0.0)
-    val = 0.0
-    if l < F52_LAM_MAX:
-        u = l / F52_DLAM
-        i0 = ti.cast(ti.floor(u), ti.i32)
-        # stencil i0-1 .. i0+2, shifted inside the table at both ends
-        j = ti.min(ti.max(i0 - 1, 0), F52_N - 4)
-        t = u - j  # position within the stencil, in [0, 3]
-        y0 = tab[j]
-        y1 = tab[j + 1]
-        y2 = tab[j + 2]
-        y3 = tab[j + 3]
-        lg = (-y0 * (t - 1.0) * (t - 2.0) * (t - 3.0) / 6.0
-              + y1 * t * (t - 2.0) * (t - 3.0) / 2.0
-              - y2 * t * (t - 1.0) * (t - 3.0) / 2.0
-              + y3 * t * (t - 1.0) * (t - 2.0) / 6.0)
-        val = ti.exp(lg)
-    return val
+    return f52_with_slope(lam, tab)[0]
 
 
 @ti.func

@@ -220,25 +220,25 @@ LINER_ARRAYS = 5   # liner film, viscosity, temperature, start film, returned fi
 
 def case_sizes(case: Case) -> tuple[int, int, int]:
     """Floats one case holds, by the field that sizes them: (crank-resolved floats
-    (``numerics.crank_step``: pressures, flows, seating, the trace tables; for the coupled
-    pack also the face and oil traces, the limit-cycle window of max_period + 1 cycles
-    and the per-ring results; with them each face's parameter row and flow-factor table,
-    a fixed size), liner nodes (``numerics.liner_node_spacing`` over the ring
-    travel, each holding LINER_ARRAYS floats), face rows per film node
+    (``numerics.crank_step``: pressures, flows, the rings' lift and the store's flank
+    gaps and positions, the trace tables, the limit-cycle window of max_period + 1
+    cycles of pressures and flows; for the coupled pack also the face and oil traces and
+    their window and the per-ring results; with them each face's parameter row and
+    flow-factor table, a fixed size), liner nodes (``numerics.liner_node_spacing`` over
+    the ring travel, each holding LINER_ARRAYS floats), face rows per film node
     (``numerics.profile_nodes``: each face's film state and work rows))."""
     n_rings = len(case.rings)
     n_vol = 2 * (n_rings - 1) - 1
-    rows = n_vol + n_rings + 4
+    k = case.numerics.max_period
+    rows = n_vol + 4 * n_rings + 4 + (k + 1) * n_vol + 2 * k
     liner_nodes = face_rows = 0
     if case.numerics.physics == "ring_pack":
         # imported only here: the coupled kernels cost ~0.3 s of a gas-flow `check`
         from .kernels.reynolds import N_FILM, N_PAR_TABLE, N_WK
         from .kernels.ring_pack import N_OIL_TRACE, N_TRACE
 
-        k = case.numerics.max_period
         n_faces = sum(2 if r.blade_height > 0 else 1 for r in case.rings.values())
-        rows += ((1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings
-                 + (k + 1) * n_vol + 2 * k)
+        rows += (1 + k) * (n_faces * N_TRACE + N_OIL_TRACE) + 10 * n_rings
         span = (case.engine.stroke * 1.002 + sum(case.piston.land_height)
                 + 2 * sum(r.height for r in case.rings.values()))
         liner_nodes = int(span / case.numerics.liner_node_spacing) + 6

@@ -135,9 +135,7 @@ def run_cycles(cases: list[Case], batch: GasBatch | None = None, progress=None,
 
 def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int):
     """The gas flow's state, traces and totals of a batch (start: crankcase pressure)."""
-    from .kernels import gasflow
-
-    from .kernels import contact
+    from .kernels import contact, gasflow
 
     B, n_vol, n_gas = batch.n_cases, batch.volumes.shape[1], batch.ring_gas.shape[1]
     state = start_state(batch)
@@ -145,7 +143,8 @@ def _gas_arrays(cases: list[Case], batch: GasBatch, n_steps: int):
     return SimpleNamespace(
         kernel=gasflow, p_state=state, p_start=state.copy(), n_vol=n_vol,
         ring_gas=batch.ring_gas.copy(), tab=contact.f52_table(),
-        work=np.zeros((B, state.shape[1], gasflow.N_WORK_COLUMNS)), p_trace=np.zeros((B, n_vol, n_steps)),
+        work=np.zeros((B, state.shape[1], gasflow.N_WORK_COLUMNS)),
+        p_trace=np.zeros((B, n_vol, n_steps)),
         mdot_bb=np.zeros((B, n_steps)), mdot_back=np.zeros((B, n_steps)),
         seat=np.zeros((B, n_gas, n_steps)), totals=np.zeros((B, gasflow.n_totals(n_gas))),
         status=np.zeros(B, dtype=np.int32), n_lanes=n_lanes, lane_block=lane_block,

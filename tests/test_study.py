@@ -218,20 +218,20 @@ def test_chunk_size_from_memory_budget(base):
 
     c = resolve_cases(base)[0]
     per = case_bytes(c)
-    # gas flow alone: (3 volumes + 3 rings + 4 traces) x 720 steps + 2 tables x 1440,
-    # float64, x 4
-    assert per == 4 * 8 * (10 * 720 + 2 * 1440)
-    # the coupled ring pack adds 4 faces x 18 traces and 6 oil traces, 10 x 3 ring traces and
-    # the limit-cycle window of max_period = 6: 6 more face and oil traces, 7 x 3 pressures,
-    # 6 x 2 flows; 5 liner arrays over stroke + lands + twice the rings (86.9 + 11.0 +
-    # 10.4 mm) at 25 um; the film state (4 rows) and work (15 rows) of 4 faces x 101 nodes;
-    # the parameter row with its flow-factor table of the 4 faces
+    # gas flow alone: (3 volumes + 4 x 3 ring traces (lift; the store's two flank gaps and
+    # position) + 4 traces + the limit-cycle window of max_period = 6: 7 x 3 pressures and
+    # 6 x 2 flows) x 720 steps + 2 tables x 1440, float64, x 4
+    assert per == 4 * 8 * ((3 + 12 + 4 + 21 + 12) * 720 + 2 * 1440)
+    # the coupled ring pack adds 4 faces x 18 traces and 6 oil traces and their window (6
+    # more of each), 10 x 3 ring traces; 5 liner arrays over stroke + lands + twice the
+    # rings (86.9 + 11.0 + 10.4 mm) at 25 um; the film state (4 rows) and work (15 rows) of
+    # 4 faces x 101 nodes; the parameter row with its flow-factor table of the 4 faces
     from ringsim_ti.kernels.reynolds import N_PAR_TABLE
 
     coupled = dataclasses.replace(c, numerics=dataclasses.replace(c.numerics,
                                                                   physics="ring_pack"))
     liner_nodes = int((86.9e-3 * 1.002 + 11.0e-3 + 10.4e-3) / 25e-6) + 6
-    assert case_bytes(coupled) == 4 * 8 * ((10 + 7 * (4 * 18 + 6) + 30 + 21 + 12) * 720
+    assert case_bytes(coupled) == 4 * 8 * ((52 + 7 * (4 * 18 + 6) + 30) * 720
                                            + 2 * 1440 + 4 * N_PAR_TABLE + 5 * liner_nodes
                                            + 4 * 19 * 101)
     assert chunk_samples_for(10 * per, per, 1, 100) == 10
@@ -422,11 +422,11 @@ def test_max_memory_sets_the_chunk_size(base, tmp_path, capsys):
 
     path = write_study(tmp_path, base, LHS)
     out = tmp_path / "mem.h5"
-    assert study_main([str(path), "-o", str(out), "-q", "--max-memory", "1MB"]) == 0
+    assert study_main([str(path), "-o", str(out), "-q", "--max-memory", "4MB"]) == 0
     capsys.readouterr()
     per = case_bytes(resolve_cases(base)[0])
     with h5py.File(out) as f:
-        assert f.attrs["chunk_samples"] == 10 ** 6 // per == 3
+        assert f.attrs["chunk_samples"] == 4 * 10 ** 6 // per == 3
         assert len(f["bookkeeping/chunk_done"]) == 2
 
 

@@ -18,7 +18,7 @@ The outputs of a periodic case are the mean over its k cycles. The crank-angle
 traces are averaged step by step, like the 100-cycle mean of a measured
 pressure trace, so cycle sums such as fmep, blow-by mass and oil consumption
 are the exact means over the period. The per-cycle oil and gas totals are
-averaged too. The flank-seating indicator and the end state of the run (films,
+averaged too. The rings' lift traces and the end state of the run (films,
 pools, pressures) are the last cycle's.
 
 Vectorised over cases: one buffer row per case and cycle, no loop over cases.

@@ -3,7 +3,7 @@
 | module          | plots                                                             |
 |-----------------|-------------------------------------------------------------------|
 | plots_run       | pressures and gas flows, blow-by vs speed (+ measured), overlays  |
-| plots_lube      | film, friction, flank seating, fmep bars, oil consumption         |
+| plots_lube      | film, friction, ring position, fmep bars, oil consumption         |
 | plots_compare   | baseline vs variant (``--compare``)                               |
 | plots_study     | study: histograms, scatter                                        |
 | plots_sens      | study: Sobol bars, heat maps of grid designs                      |

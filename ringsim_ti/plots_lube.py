@@ -1,4 +1,4 @@
-"""Run-store plots of the ring pack: film, friction, flank seating, fmep and oil consumption.
+"""Run-store plots of the ring pack: film, friction, ring position, fmep and oil consumption.
 
 One colour per ring everywhere (plots_style.ring_colour): HD solid or full colour, CT
 dashed or a lighter shade of it.
@@ -56,8 +56,8 @@ def lubrication(ds, out) -> None:
 
 
 def ring_state(ds, out) -> None:
-    """Per case: flank each ring seats on (-1 upper, +1 lower) and, with the ring pack,
-    the oil film each ring leaves on the liner."""
+    """Per case: each ring's position in its groove (ring_flank: +1 on the lower flank,
+    -1 on the upper) and, with the ring pack, the oil film each ring leaves on the liner."""
     if missing(ds, ("ring", "ring_flank", "crank_angle")):
         out.skip("ring_state_*", "ring_flank not in the store")
         return
@@ -72,8 +72,7 @@ def ring_state(ds, out) -> None:
         for j, r in enumerate(rings):
             c = ring_colour(rings, r)
             seat = ds["ring_flank"].values[i, j].astype(float)
-            axes[0].step(phi, seat + 3.0 * (len(rings) - 1 - j), where="post", color=c,
-                         lw=1.2, label=r)
+            axes[0].plot(phi, seat + 3.0 * (len(rings) - 1 - j), color=c, lw=1.2, label=r)
             if film:
                 axes[1].plot(phi, ds["oil_film_left"].values[i, j] * 1e6, color=c, lw=1.0,
                              label=r)
@@ -81,7 +80,7 @@ def ring_state(ds, out) -> None:
         axes[0].set_yticks(np.concatenate([offs - 1, offs + 1]),
                            [f"{r} upper" for r in rings] + [f"{r} lower" for r in rings],
                            fontsize=7)
-        axes[0].set_title(f"{name}: groove flank each ring seats on")
+        axes[0].set_title(f"{name}: ring position in its groove")
         if film:
             axes[1].set_ylabel("oil film left on the liner [um]")
             side_legend(axes[1])

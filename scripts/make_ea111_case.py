@@ -7,7 +7,7 @@ documented in cases/ea111/README.md. Run from the repository root:
     python scripts/make_ea111_case.py [--seal-gap METRES]
 
 ``--seal-gap`` is the one calibrated parameter (piston.flank_seal_gap, the
-effective gap a seated ring leaves on its groove flank, fitted on the 100 %
+flanks' finish added to the gap the ring's position leaves, fitted on the 100 %
 load blow-by only; see scripts/validate_blowby.py --calibrate).
 
 The case files give cold land diameters and cold end gaps (at 20 degC); the hot

@@ -141,6 +141,8 @@ def _percentile_table(f) -> list[str]:
     rows = []
     for n in scalar_outputs(f):
         for label, data in output_columns(f, n, f[n][()]).items():
+            if not np.isfinite(data).any():
+                continue      # not modelled for this label (the oil ring's gas leak paths)
             for p in points:
                 y = data[conv & (point == p)]
                 y = y[np.isfinite(y)]

@@ -98,3 +98,9 @@ def test_study_summary_with_8_parameters_fits_120_columns(tmp_path):
     text = "\n".join(lines)
     assert all(p in text for p in paths) and "Sobol total index [1]" in text
     assert sum(ln.startswith("output ") for ln in lines) > 3     # blocks of parameters
+    # percentile rows for what is modelled only: the sealing rings' leak paths, not the
+    # oil ring's (NaN in the store)
+    first = next(i for i, ln in enumerate(lines) if ln.startswith("Spearman"))
+    rows = [ln.split()[0] for ln in lines[:first] if ln[:1].strip()]
+    assert "leak_end_gap[CR]" in rows and "leak_end_gap[SR]" in rows
+    assert "leak_end_gap[OCR]" not in rows and "leak_flank[OCR]" not in rows

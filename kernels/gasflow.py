@@ -214,7 +214,7 @@ def ring_step(c: ti.i32, phi: ti.f64, dphi_sub: ti.f64, h: ti.f64, ring_gas: ti.
     the lift move linearly over the sub-step."""
     n_gas = ring_gas.shape[1]
     n_vol = volumes.shape[1]
-    motion = _motion(c, phi + dphi_sub, scalars)
+    motion = case_motion(c, phi + dphi_sub, scalars)
     for k in range(n_gas):
         p = _predicted_pressures(c, k, n_gas, phi, dphi_sub, h, scalars, p_cyl_table, work)
         f_down = ring_force_down(c, k, p[0], p[1], p[2], motion, ring_gas)
@@ -229,7 +229,9 @@ def ring_step(c: ti.i32, phi: ti.f64, dphi_sub: ti.f64, h: ti.f64, ring_gas: ti.
 
 
 @ti.func
-def _motion(c: ti.i32, phi_deg: ti.f64, scalars: ti.template()) -> ti.math.vec3:
+def case_motion(c: ti.i32, phi_deg: ti.f64, scalars: ti.template()) -> ti.math.vec3:
+    """Piston (position [m], velocity [m/s], acceleration [m/s^2]) of case c at phi_deg,
+    all + towards the crank (kinematics.piston_motion with the case's crank train)."""
     return piston_motion(phi_deg * ti.math.pi / 180.0, scalars[c, CS_CRANK_RADIUS],
                          scalars[c, CS_CONROD], scalars[c, CS_PIN_OFFSET], scalars[c, CS_OMEGA])
 

@@ -88,7 +88,6 @@ from . import equilibrium as eq
 from . import gasflow as gf
 from . import oil_transport as ot
 from . import reynolds as rs
-from .kinematics import piston_motion
 
 # columns of face_geom[c, f, :]
 FG_RING = 0          # index of the ring the face belongs to
@@ -211,13 +210,6 @@ def _pressure(c: ti.i32, code: ti.f64, p_chamber: ti.f64, scalars: ti.template()
 
 
 @ti.func
-def _motion(c: ti.i32, phi_deg: ti.f64, scalars: ti.template()) -> ti.math.vec3:
-    return piston_motion(phi_deg * ti.math.pi / 180.0, scalars[c, gf.CS_CRANK_RADIUS],
-                         scalars[c, gf.CS_CONROD], scalars[c, gf.CS_PIN_OFFSET],
-                         scalars[c, gf.CS_OMEGA])
-
-
-@ti.func
 def _inter_rail(rail: ti.f64, pool_col: ti.i32) -> ti.i32:
     """1 when the pool column of a rail faces the space between the rails."""
     r = 0
@@ -329,8 +321,8 @@ def _throw_off(c: ti.i32, r: ti.i32, pool: ti.f64, h: ti.f64, sgn: ti.f64, phi: 
     b = par[r, rs.P_B]
     h_edge = h + rs.face_profile(r, -sgn * 0.5 * b, par, prof)
     circ = face_geom[c, 0, FG_CIRCUMFERENCE]
-    m0 = _motion(c, phi, scalars)
-    v_end = _motion(c, phi + dphi, scalars)[1]
+    m0 = gf.case_motion(c, phi, scalars)
+    v_end = gf.case_motion(c, phi + dphi, scalars)[1]
     vol = cs.throw_off_volume_step(pool * circ, h_edge, m0[2], m0[1], v_end, par[r, rs.P_ETA],
                                    lube[c, LS_RHO_OIL], circ / ti.math.pi, dt,
                                    ti.cast(lube[c, LS_THROW_LAYERS], ti.i32))
@@ -466,7 +458,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
     dphi = 720.0 / n_steps
     phi = step * dphi
     dt = dphi * ti.math.pi / 180.0 / scalars[c, gf.CS_OMEGA]
-    motion = _motion(c, phi, scalars)
+    motion = gf.case_motion(c, phi, scalars)
     s = motion[0]
     v = motion[1]
     u_liner = -v
@@ -474,7 +466,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         # at a dead centre the sliding speed passes through zero: take the
         # direction the piston is about to move in (the film has no leading edge at U = 0)
         u_liner = -U_REVERSAL
-        if _motion(c, phi + 0.5 * dphi, scalars)[1] < 0.0:
+        if gf.case_motion(c, phi + 0.5 * dphi, scalars)[1] < 0.0:
             u_liner = U_REVERSAL
     # the films see the mean sliding speed of the step, the travel since the last step
     # over dt: a film's inflow then takes what its leading edge swept in the same interval
@@ -489,7 +481,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
     ok = 1
     for k in range(n_rings_gas):
         ring_gas[c, k, gf.RG_FRICTION_AXIAL] = 0.0
-    if _motion(c, phi - dphi, scalars)[1] < 0.0 and v >= 0.0:
+    if gf.case_motion(c, phi - dphi, scalars)[1] < 0.0 and v >= 0.0:
         _tdc_reset(c, s, face_geom, lube, liner_film, par, lube_totals)
     for ff in range(n_faces):
         f = ff
@@ -564,7 +556,7 @@ def evaporation_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.templ
     phi = step * dphi
     omega = scalars[c, gf.CS_OMEGA]
     dt = dphi * ti.math.pi / 180.0 / omega
-    m = _motion(c, phi, scalars)
+    m = gf.case_motion(c, phi, scalars)
     z0 = lube[c, LS_Z0]
     dz = lube[c, LS_DZ]
     nz = ti.cast(lube[c, LS_NZ], ti.i32)
@@ -612,7 +604,7 @@ def blowback_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template
     taken = 0.0
     h_land = 0.0
     if n_faces >= 2:
-        s = _motion(c, step * dphi, scalars)[0]
+        s = gf.case_motion(c, step * dphi, scalars)[0]
         z0 = lube[c, LS_Z0]
         dz = lube[c, LS_DZ]
         nz = ti.cast(lube[c, LS_NZ], ti.i32)

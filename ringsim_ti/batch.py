@@ -24,6 +24,7 @@ from .case import Case
 from .constants import R_UNIVERSAL
 from .errors import InputError
 from .kernels import gas_layout as gf    # Taichi-free: `check` imports no kernels
+from .kernels.contact_constants import composite_modulus, contact_force_scale  # Taichi-free
 from .traces import TABLE_POINTS, read_trace, resample_periodic
 
 
@@ -100,8 +101,6 @@ def _flank_columns(ring: np.ndarray, cases: list[Case], rname: str, bore, height
     Greenwood-Tripp flank contact over the side face (E' of ring material and piston
     alloy, eq. 47), damping, the stated liner friction of the gas flow alone and the
     radial loads it scales (pretension 2 pi F_t, eq. 24; face area pi bore height)."""
-    from .kernels.contact_constants import composite_modulus, contact_force_scale
-
     sigma = col(lambda c: c.piston.flank_roughness)
     e_prime = composite_modulus(col(lambda c: c.rings[rname].material.youngs_modulus),
                                 col(lambda c: c.rings[rname].material.poisson_ratio),

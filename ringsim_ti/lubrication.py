@@ -50,7 +50,7 @@ from .errors import InputError
 from .kernels import reynolds as rs
 from .kernels.contact import composite_modulus
 from .kernels import ring_pack as rp
-from .thermal_geometry import liner_temperature, ring_centres  # noqa: F401 (re-exported)
+from .thermal_geometry import liner_temperature, ring_centres
 
 
 @dataclass

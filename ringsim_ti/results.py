@@ -67,9 +67,7 @@ def _per_ring(gas: GasResult, n_rings: int, cases: list[Case]) -> dict:
         wide = np.full((a.shape[0], n_rings) + a.shape[2:], np.nan)
         wide[:, : a.shape[1]] = a
         out[name] = wide
-    s = out["side_clearance"][:, :, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out["ring_flank"] = np.where(s > 0, 1.0 - 2.0 * out["ring_lift"] / s, 1.0)
+    out["ring_flank"] = 1.0 - 2.0 * rm.groove_position(out["ring_lift"], out["side_clearance"])
     out["ring_flank"][np.isnan(out["ring_lift"])] = np.nan
     return out
 

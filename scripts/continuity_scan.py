@@ -35,11 +35,12 @@ SCANS = (("piston.flank_seal_gap", 2.4e-6, 3.2e-6),
 POINTS = ("3500rpm_100%", "4500rpm_100%", "3500rpm_50%")
 
 
-def scan_cases(field: str, values, point: str) -> list:
-    """The EA111 operating point with field set to each value (gas flow alone)."""
+def scan_cases(field: str, values, point: str, sets=GAS_FLOW_SETS) -> list:
+    """The EA111 operating point with field set to each value (default: the gas flow
+    alone at the validation's settings)."""
     out = []
     for v in values:
-        out += resolve_cases(EA111, GAS_FLOW_SETS + [f"{field}={float(v)!r}"], only=[point])
+        out += resolve_cases(EA111, list(sets) + [f"{field}={float(v)!r}"], only=[point])
     return out
 
 

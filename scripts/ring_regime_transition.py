@@ -23,24 +23,18 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from continuity_scan import scan_cases  # noqa: E402  (this script's folder)
 from ringsim_ti import ring_motion as rm  # noqa: E402
-from ringsim_ti.case import resolve_cases  # noqa: E402
 from ringsim_ti.solver import run_gas  # noqa: E402
 
-EA111 = ROOT / "cases" / "ea111" / "engine_map.toml"
 SETS = ["numerics.physics=gas_flow", "numerics.cycle_tolerance=1e-6",
         "numerics.max_cycles=200"]
 POINT = "4500rpm_100%"
 GAPS = np.linspace(3.058e-6, 3.066e-6, 17)  # m, across the step of the 50-point scan
 
 
-def cases_at(gaps) -> list:
-    return [resolve_cases(EA111, SETS + [f"piston.flank_seal_gap={float(g)!r}"],
-                          only=[POINT])[0] for g in gaps]
-
-
 def main() -> int:
-    cases = cases_at(GAPS)
+    cases = scan_cases("piston.flank_seal_gap", GAPS, POINT, sets=SETS)
     cold = run_gas(cases)
     low, high = int(np.argmin(cold.blowby)), int(np.argmax(cold.blowby))
     n = len(cases)

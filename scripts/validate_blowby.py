@@ -52,23 +52,33 @@ METER_RANGE_L_MIN = (3.0, 150.0)
 GAS_FLOW_SETS = ["numerics.physics=gas_flow", "numerics.cycle_tolerance=1e-4",
                  "numerics.max_cycles=30"]
 EXTRA_SETS: list[str] = []
-LAST_RUN: dict = {}
 
 
-def computed_blowby(case_path: Path, sets=(), loads=(0.5, 0.75, 1.0)) -> dict:
-    cases = resolve_cases(case_path, list(sets))
-    picked = [c for c in cases if any(abs(c.operating.load - ld) < 1e-9 for ld in loads)
-              and int(c.operating.speed) in SPEEDS]
-    result = run_model(picked).gas
-    bad = [f"{c.name}: {s}" for c, s, ok in zip(picked, result.status, result.converged) if not ok]
+def validation_cases(case_path: Path, sets=(), loads=(0.5, 0.75, 1.0)) -> list:
+    """The case file's operating points at the measured speeds and the given loads."""
+    return [c for c in resolve_cases(case_path, list(sets))
+            if any(abs(c.operating.load - ld) < 1e-9 for ld in loads)
+            and int(c.operating.speed) in SPEEDS]
+
+
+def run_checked(cases: list):
+    """The gas result of the cases in one batch; exits naming every case that failed."""
+    result = run_model(cases).gas
+    bad = [f"{c.name}: {s}" for c, s, ok in zip(cases, result.status, result.converged) if not ok]
     if bad:
         raise SystemExit("validate_blowby: failed cases:\n  " + "\n  ".join(bad))
+    return result
+
+
+def computed_blowby(case_path: Path, sets=(), loads=(0.5, 0.75, 1.0)):
+    """({load: blow-by [l/min] per speed of SPEEDS}, the cases, their gas result)."""
+    picked = validation_cases(case_path, sets, loads)
+    result = run_checked(picked)
     out = {ld: [np.nan] * len(SPEEDS) for ld in loads}
     for c, bb in zip(picked, result.blowby):
         ld = min(loads, key=lambda x: abs(x - c.operating.load))
         out[ld][SPEEDS.index(int(c.operating.speed))] = bb
-    LAST_RUN.update(cases=picked, gas=result)
-    return out
+    return out, picked, result
 
 
 def ring_motion_report(cases, gas) -> None:
@@ -99,13 +109,9 @@ def wot_bias(case_path: Path, gaps) -> np.ndarray:
     measured = np.mean(MEASURED[1.00])
     picked = []
     for gap in gaps:
-        cases = resolve_cases(case_path, [f"piston.flank_seal_gap={float(gap)!r}"] + EXTRA_SETS)
-        picked += [c for c in cases if abs(c.operating.load - 1.0) < 1e-9
-                   and int(c.operating.speed) in SPEEDS]
-    result = run_model(picked).gas
-    bad = [f"{c.name}: {s}" for c, s, ok in zip(picked, result.status, result.converged) if not ok]
-    if bad:
-        raise SystemExit("validate_blowby: failed cases:\n  " + "\n  ".join(bad))
+        picked += validation_cases(case_path, [f"piston.flank_seal_gap={float(gap)!r}"]
+                                   + EXTRA_SETS, loads=(1.0,))
+    result = run_checked(picked)
     return result.blowby.reshape(len(gaps), len(SPEEDS)).mean(axis=1) - measured
 
 
@@ -186,8 +192,9 @@ def main() -> int:
         gap = calibrate(args.case)
         print(f"calibrated piston.flank_seal_gap = {gap:.4e} m")
         return 0
-    ok = report(computed_blowby(args.case, EXTRA_SETS))
-    ring_motion_report(LAST_RUN["cases"], LAST_RUN["gas"])
+    table, cases, gas = computed_blowby(args.case, EXTRA_SETS)
+    ok = report(table)
+    ring_motion_report(cases, gas)
     return 0 if ok else 1
 
 

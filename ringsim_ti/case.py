@@ -873,10 +873,9 @@ def resolve_cases(path, sets: list[str] | tuple = (), only=None) -> list[Case]:
         op_fields = {k: v for k, v in op.items() if k not in SECTIONS}
         op_sections = {k: v for k, v in op.items() if k in SECTIONS}
         thermal_geometry.check_pairs(src, op_sections, f"operating_point[{i}].")
-        merged = copy.deepcopy(base)
-        thermal_geometry.drop_shadowed(merged, op_sections)    # a higher layer's hot
-        merged = _merge(merged, op_sections)                  # value replaces a cold one
-        thermal_geometry.drop_shadowed(merged, set_layer)
+        merged = _merge(base, op_sections)                    # (a copy of base)
+        thermal_geometry.drop_shadowed(merged, op_sections)  # a higher layer's hot value
+        thermal_geometry.drop_shadowed(merged, set_layer)    # replaces a cold one
         merged["operating"] = op_fields
         provenance = {}
         for p, v in parsed_sets:

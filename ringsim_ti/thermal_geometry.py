@@ -166,9 +166,10 @@ def _both(file, prefix, pair, value):
 
 
 def drop_shadowed(base: dict, upper: dict) -> None:
-    """Remove from the lower layer ``base`` (in place) the member of each thermal pair
-    whose partner the upper layer ``upper`` gives: a hot end gap set for an operating
-    point or by --set replaces the case file's cold one, and the other way round."""
+    """Remove from ``base`` (in place: the lower layer, or the lower layer already merged
+    with ``upper``) the member of each thermal pair whose partner the upper layer
+    ``upper`` gives: a hot end gap set for an operating point or by --set replaces the
+    case file's cold one, and the other way round."""
     pis_u, pis_b = upper.get("piston"), base.get("piston")
     if isinstance(pis_u, dict) and isinstance(pis_b, dict):
         _drop(pis_b, pis_u, PISTON_PAIR)

@@ -61,7 +61,8 @@ import taichi as ti
 
 from . import contact as ct
 from .reynolds import (O_FHD, O_PASSES, O_WGAS, O_WHD, P_B, P_BETA, P_DENS, P_EPRIME, P_MUCT,
-                       P_SIGS, P_U, face_profile, film_shear, film_solve, node_count)
+                       P_SIGS, P_U, film_shear, film_solve, node_count, profile_at,
+                       profile_coefs)
 
 
 # ---- result columns of res[c, :] ----------------------------------------------
@@ -97,9 +98,10 @@ def contact_load(c, hmin, n, par: ti.template(), prof: ti.template(), tab: ti.te
     w = 0.0
     if par[c, P_DENS] > 0.0 and par[c, P_EPRIME] > 0.0:
         dx = b / (n - 1)
+        prc = profile_coefs(c, par)
         for i in range(n):
             x = -0.5 * b + i * dx
-            pc = ct.gt_pressure(hmin + face_profile(c, x, par, prof), par[c, P_SIGS], par[c, P_DENS],
+            pc = ct.gt_pressure(hmin + profile_at(prc, c, x, prof), par[c, P_SIGS], par[c, P_DENS],
                                 par[c, P_BETA], par[c, P_EPRIME], tab)
             wt = 1.0
             if i == 0 or i == n - 1:

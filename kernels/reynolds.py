@@ -77,7 +77,12 @@ Numerics
     and no linearisation ends the solve (then the discrete complementarity
     problem is solved to round-off). Every face flux enters the two cells
     it separates with the same coefficients, so the film content balance
-    holds to round-off whether or not the sets have settled.
+    holds to round-off whether or not the sets have settled. One pass is
+    three sweeps over the nodes: face fluxes, balance rows and the Thomas
+    forward elimination along the flow; the back substitution, which also
+    stores the new iterate and measures the linearisation error against the
+    old one; the complementarity check with the set update (each of these
+    was a sweep of its own: the fused pass costs 0.55 of it, in-run).
 
 Array conventions (float64, leading axis = row r; the full-cycle solver uses
 one row per (case, ring face)):
@@ -182,21 +187,40 @@ LIN_TOL = 1.0e-13  # relative flux change that ends the Newton linearisation [-]
 
 
 @ti.func
-def face_profile(r, x, par: ti.template(), prof: ti.template()):
-    """Profile height y(x) [m] of row r's face at axial position x [m] from the ring centre."""
+def profile_coefs(r, par: ti.template()):
+    """Vector(b [m], offset [m], crown / (b/2 + offset)^2 [1/m], tabulated flag) of row r's
+    face: what :func:`profile_at` needs, read once before a node loop (a loop that also
+    writes arrays would otherwise reload and divide them at every node)."""
     b = par[r, P_B]
-    y = 0.0
+    o = par[r, P_OFFSET]
+    k = 0.0
     if par[r, P_PROFILE] < 0.5:
-        o = par[r, P_OFFSET]
         d = 0.5 * b + o
-        y = par[r, P_CROWN] / (d * d) * (x - o) * (x - o)
+        k = par[r, P_CROWN] / (d * d)
+    return ti.Vector([b, o, k, par[r, P_PROFILE]])
+
+
+@ti.func
+def profile_at(pc, r, x, prof: ti.template()):
+    """Profile height y(x) [m] of row r's face at axial position x [m] from the ring centre,
+    from its :func:`profile_coefs` ``pc``."""
+    y = 0.0
+    if pc[3] < 0.5:
+        y = pc[2] * (x - pc[1]) * (x - pc[1])
     else:
+        b = pc[0]
         m = prof.shape[1]
         u = ti.min(ti.max((x + 0.5 * b) / b * (m - 1), 0.0), m - 1.0)
         i = ti.min(ti.cast(ti.floor(u), ti.i32), m - 2)
         t = u - i
         y = prof[r, i] * (1.0 - t) + prof[r, i + 1] * t
     return y
+
+
+@ti.func
+def face_profile(r, x, par: ti.template(), prof: ti.template()):
+    """Profile height y(x) [m] of row r's face at axial position x [m] from the ring centre."""
+    return profile_at(profile_coefs(r, par), r, x, prof)
 
 
 @ti.func
@@ -326,9 +350,11 @@ def _shear_factors(r, H, s1, s2, kf1, kf2, kfx, par: ti.template()):
 
 
 @ti.func
-def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), wk: ti.template()):
+def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), film: ti.template(),
+                  wk: ti.template()):
     """Face conductances and Couette fluxes, node mean gaps and gas pressures of row r at
-    minimum gap hmin [m] (work rows W_G, W_C, W_HT, W_CN, W_PG)."""
+    minimum gap hmin [m] (work rows W_G, W_C, W_HT, W_CN, W_PG), and the warm start of the
+    sets and iterate from the film state (W_KIND, W_P, W_TH)."""
     b = par[r, P_B]
     sgn = flow_sign(r, par)
     u = 0.5 * ti.abs(par[r, P_U])
@@ -343,13 +369,14 @@ def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), wk: ti.te
     ks2 = ff.shear_flow_coefs(rg[3])
     ds = b / (n - 1)
     x_crest = profile_min_x(r, par, prof)
+    pc = profile_coefs(r, par)
     # the faces i+1/2 (i = 0..n-2) and the trailing edge node (k = n - 1) need the flow
     # factors; one loop so that they are inlined once
     for k in range(n):
         s = -0.5 * b + (k + 0.5) * ds
         if k == n - 1:
             s = 0.5 * b
-        h = hmin + face_profile(r, sgn * s, par, prof)
+        h = hmin + profile_at(pc, r, sgn * s, prof)
         phx = 1.0
         cou = h
         if rough:
@@ -360,20 +387,25 @@ def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), wk: ti.te
             wk[r, W_G, k] = phx * h * h * h / (12.0 * eta * ds)
             wk[r, W_C, k] = u * cou
         wk[r, W_CN, k] = u * cou
-    # nodes: mean gap and gas pressure
+    # nodes: mean gap and gas pressure, then the sets and iterate of the last solve
+    p_left = par[r, P_PLEFT]
+    p_right = par[r, P_PRIGHT]
+    cavity = par[r, P_CAVITY] > 0.5
+    p_cav = par[r, P_PCAV]
     for i in range(n):
         s = -0.5 * b + i * ds
-        h = hmin + face_profile(r, sgn * s, par, prof)
+        h = hmin + profile_at(pc, r, sgn * s, prof)
         ht = h
         if rough:
             ht = ff.mean_gap(h, sig)
         wk[r, W_HT, i] = ht
-        pg = par[r, P_PLEFT]
+        pg = p_left
         if sgn * s >= x_crest:
-            pg = par[r, P_PRIGHT]
-        if par[r, P_CAVITY] > 0.5 and i > 0 and i < n - 1:
-            pg = par[r, P_PCAV]
+            pg = p_right
+        if cavity and i > 0 and i < n - 1:
+            pg = p_cav
         wk[r, W_PG, i] = pg
+        _warm_start_node(r, i, n, sgn, pg, film, wk)
 
 
 @ti.func
@@ -460,18 +492,30 @@ def _first_full(r, n, wk: ti.template()):
 
 
 @ti.func
-def _assemble(r, n, ds, rdt, q_supply, film: ti.template(), wk: ti.template(), sgn):
-    """Face fluxes (W_FA..W_FC) and the tridiagonal balance rows of the current sets.
+def _assemble_eliminate(r, n, ds, rdt, q_supply, film: ti.template(), wk: ti.template(), sgn):
+    """Face fluxes (W_FA..W_FC), the tridiagonal balance rows of the current sets and their
+    Thomas forward elimination, in one sweep along the flow (c' into W_UP, d' into W_RHS).
 
     Row i: F(i+1/2) - F(i-1/2) + V_i rdt (theta_i hT_i - m_old,i) = 0 with F(-1/2) =
     q_supply at a partial leading edge and F(n-1/2) = Couette outflow at a partial
     trailing edge; an edge node in the full state gets the row p = p_gas."""
-    for i in range(n - 1):
-        f = _face_flux(r, i, wk)
-        wk[r, W_FA, i] = f[0]
-        wk[r, W_FB, i] = f[1]
-        wk[r, W_FC, i] = f[2]
+    fa_prev = 0.0
+    fb_prev = 0.0
+    fc_prev = 0.0
+    cp_prev = 0.0
+    dp_prev = 0.0
     for i in range(n):
+        fa = 0.0
+        fb = 0.0
+        fc = 0.0
+        if i < n - 1:
+            f = _face_flux(r, i, wk)
+            fa = f[0]
+            fb = f[1]
+            fc = f[2]
+            wk[r, W_FA, i] = fa
+            wk[r, W_FB, i] = fb
+            wk[r, W_FC, i] = fc
         kind = ti.cast(wk[r, W_KIND, i], ti.i32)
         lo = 0.0
         di = 0.0
@@ -482,15 +526,15 @@ def _assemble(r, n, ds, rdt, q_supply, film: ti.template(), wk: ti.template(), s
             rhs = wk[r, W_PG, i]
         else:
             if i < n - 1:
-                di = di + wk[r, W_FA, i]
-                up = wk[r, W_FB, i]
-                rhs = rhs - wk[r, W_FC, i]
+                di = di + fa
+                up = fb
+                rhs = rhs - fc
             else:
                 di = di + wk[r, W_CN, i]
             if i > 0:
-                lo = -wk[r, W_FA, i - 1]
-                di = di - wk[r, W_FB, i - 1]
-                rhs = rhs + wk[r, W_FC, i - 1]
+                lo = -fa_prev
+                di = di - fb_prev
+                rhs = rhs + fc_prev
             else:
                 rhs = rhs + q_supply
             vol = ds
@@ -503,27 +547,98 @@ def _assemble(r, n, ds, rdt, q_supply, film: ti.template(), wk: ti.template(), s
                 rhs = rhs + tr * m_old
             else:
                 rhs = rhs - tr * (wk[r, W_HT, i] - m_old)
-        wk[r, W_LO, i] = lo
-        wk[r, W_DI, i] = di
-        wk[r, W_UP, i] = up
-        wk[r, W_RHS, i] = rhs
+        den = di - lo * cp_prev
+        cp_prev = up / den
+        dp_prev = (rhs - lo * dp_prev) / den
+        wk[r, W_UP, i] = cp_prev
+        wk[r, W_RHS, i] = dp_prev
+        fa_prev = fa
+        fb_prev = fb
+        fc_prev = fc
 
 
 @ti.func
-def _thomas(r, n, wk: ti.template()):
-    """Solve the tridiagonal rows in place; the solution ends in W_RHS."""
-    for i in range(n):
-        cp_prev = 0.0
-        dp_prev = 0.0
-        if i > 0:
-            cp_prev = wk[r, W_UP, i - 1]
-            dp_prev = wk[r, W_RHS, i - 1]
-        den = wk[r, W_DI, i] - wk[r, W_LO, i] * cp_prev
-        wk[r, W_UP, i] = wk[r, W_UP, i] / den
-        wk[r, W_RHS, i] = (wk[r, W_RHS, i] - wk[r, W_LO, i] * dp_prev) / den
-    for k in range(1, n):
+def _face_linearisation_error(r, i, ki, kj, pg_i, pg_j, p_i, p_j, th_i, th_j, x_i, x_j,
+                              wk: ti.template()):
+    """Flux change of face i+1/2 [m^2/s] that its Newton linearisation missed, from the
+    iterate (kinds ki, kj; p, theta) and the new solution x of nodes i, i+1: where the
+    upwind partial node multiplies an unknown pressure, -g (theta - theta_k)(dp - dp_k)."""
+    err = 0.0
+    crest = pg_i != pg_j
+    if crest and ((ki == KIND_PARTIAL and kj == KIND_FULL)
+                  or (ki == KIND_FULL and kj == KIND_PARTIAL)):
+        pi_new = pg_i
+        pj_new = pg_j
+        thi_new = th_i
+        thj_new = th_j
+        if ki == KIND_FULL:
+            pi_new = x_i
+        else:
+            thi_new = x_i
+        if kj == KIND_FULL:
+            pj_new = x_j
+        else:
+            thj_new = x_j
+        pli = pg_i
+        if ki == KIND_FULL:
+            pli = p_i
+        plj = pg_j
+        if kj == KIND_FULL:
+            plj = p_j
+        dk = plj - pli
+        dn = pj_new - pi_new
+        dth = 0.0
+        if dk <= 0.0 and ki == KIND_PARTIAL:
+            dth = thi_new - th_i
+        elif dk > 0.0 and kj == KIND_PARTIAL:
+            dth = thj_new - th_j
+        err = ti.abs(wk[r, W_G, i] * dth * (dn - dk))
+        if (dk <= 0.0) != (dn <= 0.0):
+            err = ti.abs(wk[r, W_G, i] * dn)   # the upwind node changed
+        err = err / (wk[r, W_C, i] + wk[r, W_G, i] * ti.abs(dn) + 1.0e-300)
+    return err
+
+
+@ti.func
+def _substitute_store(r, n, wk: ti.template()):
+    """Thomas back substitution against the flow, and the solution -> iterate (W_P, W_TH)
+    node by node. Returns Vector(largest linearisation error of a face relative to its
+    Couette flux [-] (measured before the iterate moves), pressure scale max |p - p_gas|
+    [Pa] of the new iterate)."""
+    lin = 0.0
+    pscale = 1.0e-30
+    x_j = 0.0     # node i+1: solution, kind, gas pressure and iterate before this pass
+    k_j = 0
+    pg_j = 0.0
+    p_j = 0.0
+    th_j = 0.0
+    for k in range(n):
         i = n - 1 - k
-        wk[r, W_RHS, i] = wk[r, W_RHS, i] - wk[r, W_UP, i] * wk[r, W_RHS, i + 1]
+        x = wk[r, W_RHS, i]
+        if k > 0:
+            x = x - wk[r, W_UP, i] * x_j
+        kind = ti.cast(wk[r, W_KIND, i], ti.i32)
+        pg = wk[r, W_PG, i]
+        p_old = wk[r, W_P, i]
+        th_old = wk[r, W_TH, i]
+        if k > 0:
+            lin = ti.max(lin, _face_linearisation_error(r, i, kind, k_j, pg, pg_j, p_old, p_j,
+                                                        th_old, th_j, x, x_j, wk))
+        p_new = pg
+        th_new = 1.0
+        if kind == KIND_FULL:
+            p_new = x
+        elif kind == KIND_PARTIAL:
+            th_new = x
+        wk[r, W_P, i] = p_new
+        wk[r, W_TH, i] = th_new
+        pscale = ti.max(pscale, ti.abs(p_new - pg))
+        x_j = x
+        k_j = kind
+        pg_j = pg
+        p_j = p_old
+        th_j = th_old
+    return ti.Vector([lin, pscale])
 
 
 @ti.func
@@ -545,121 +660,59 @@ def _edge_fluxes(r, n, ds, rdt, q_supply, film: ti.template(), wk: ti.template()
 
 
 @ti.func
-def _update_sets(r, n, q_in, q_out, q_supply, wk: ti.template()):
-    """Primal-dual active-set update; returns the number of nodes that changed set."""
+def _warm_start_node(r, i, n, sgn, pg, film: ti.template(), wk: ti.template()):
+    """Set and iterate of flow-order node i (gas pressure pg [Pa]) from the film state (x
+    order) of the last solve."""
+    j = x_index(i, n, sgn)
+    full = film[r, FILM_FULL, j] > 0.5
+    kind = KIND_PARTIAL
+    if full:
+        kind = KIND_FULL
+        if i == 0 or i == n - 1:
+            kind = KIND_EDGE
+    wk[r, W_KIND, i] = 1.0 * kind
+    wk[r, W_TH, i] = 1.0
+    wk[r, W_P, i] = pg
+    if kind == KIND_FULL:
+        wk[r, W_P, i] = ti.max(film[r, FILM_P, j], pg)
+    elif kind == KIND_PARTIAL:
+        wk[r, W_TH, i] = ti.min(ti.max(film[r, FILM_THETA, j], 0.0), 1.0)
+
+
+@ti.func
+def _violation_update_sets(r, n, q_in, q_out, q_supply, pscale, wk: ti.template()):
+    """Largest complementarity violation of the iterate [-] (theta - 1 at partial nodes,
+    (p_gas - p)/pscale at full ones, the edges' flux conditions relative to the Couette
+    flux), measured on the sets just solved, and the primal-dual active-set update of
+    those sets. Returns Vector(violation, number of nodes that changed set)."""
+    v = 0.0
     changed = 0
+    qs = ti.max(wk[r, W_CN, n - 1], 1.0e-300)
     for i in range(n):
         kind = ti.cast(wk[r, W_KIND, i], ti.i32)
         new = kind
         if kind == KIND_PARTIAL:
+            v = ti.max(v, wk[r, W_TH, i] - 1.0)
             if wk[r, W_TH, i] > 1.0:
                 new = KIND_FULL
                 if i == 0 or i == n - 1:
                     new = KIND_EDGE
         elif kind == KIND_FULL:
+            v = ti.max(v, (wk[r, W_PG, i] - wk[r, W_P, i]) / pscale)
             if wk[r, W_P, i] < wk[r, W_PG, i]:
                 new = KIND_PARTIAL
         elif i == 0:
+            v = ti.max(v, (q_in - q_supply) / qs)
             if q_in > q_supply:
                 new = KIND_PARTIAL
-        elif q_out < wk[r, W_CN, n - 1]:
-            new = KIND_PARTIAL
+        else:
+            v = ti.max(v, (wk[r, W_CN, n - 1] - q_out) / qs)
+            if q_out < wk[r, W_CN, n - 1]:
+                new = KIND_PARTIAL
         if new != kind:
             changed = changed + 1
             wk[r, W_KIND, i] = 1.0 * new
-    return changed
-
-
-@ti.func
-def _store_iterate(r, n, wk: ti.template()):
-    """Solution of the Thomas solve -> iterate (W_P, W_TH); returns the largest flux change
-    of a Newton-linearised face relative to the face's Couette flux [-] (0: none)."""
-    lin = 0.0
-    # the linearisation error of a face whose upwind partial node multiplies an unknown
-    # pressure is -g (theta - theta_k)(dp - dp_k): measured before the iterate moves
-    for i in range(n - 1):
-        ki = ti.cast(wk[r, W_KIND, i], ti.i32)
-        kj = ti.cast(wk[r, W_KIND, i + 1], ti.i32)
-        crest = wk[r, W_PG, i] != wk[r, W_PG, i + 1]
-        if crest and ((ki == KIND_PARTIAL and kj == KIND_FULL)
-                      or (ki == KIND_FULL and kj == KIND_PARTIAL)):
-            pi_new = wk[r, W_PG, i]
-            pj_new = wk[r, W_PG, i + 1]
-            th_i = wk[r, W_TH, i]
-            th_j = wk[r, W_TH, i + 1]
-            if ki == KIND_FULL:
-                pi_new = wk[r, W_RHS, i]
-            else:
-                th_i = wk[r, W_RHS, i]
-            if kj == KIND_FULL:
-                pj_new = wk[r, W_RHS, i + 1]
-            else:
-                th_j = wk[r, W_RHS, i + 1]
-            dk = _p_lin(r, i + 1, wk) - _p_lin(r, i, wk)
-            dn = pj_new - pi_new
-            dth = 0.0
-            if dk <= 0.0 and ki == KIND_PARTIAL:
-                dth = th_i - wk[r, W_TH, i]
-            elif dk > 0.0 and kj == KIND_PARTIAL:
-                dth = th_j - wk[r, W_TH, i + 1]
-            err = ti.abs(wk[r, W_G, i] * dth * (dn - dk))
-            if (dk <= 0.0) != (dn <= 0.0):
-                err = ti.abs(wk[r, W_G, i] * dn)   # the upwind node changed
-            lin = ti.max(lin, err / (wk[r, W_C, i] + wk[r, W_G, i] * ti.abs(dn) + 1.0e-300))
-    for i in range(n):
-        kind = ti.cast(wk[r, W_KIND, i], ti.i32)
-        if kind == KIND_FULL:
-            wk[r, W_P, i] = wk[r, W_RHS, i]
-            wk[r, W_TH, i] = 1.0
-        elif kind == KIND_PARTIAL:
-            wk[r, W_P, i] = wk[r, W_PG, i]
-            wk[r, W_TH, i] = wk[r, W_RHS, i]
-        else:
-            wk[r, W_P, i] = wk[r, W_PG, i]
-            wk[r, W_TH, i] = 1.0
-    return lin
-
-
-@ti.func
-def _warm_start(r, n, sgn, film: ti.template(), wk: ti.template()):
-    """Sets and iterate from the film state (x order) of the last solve."""
-    for i in range(n):
-        j = x_index(i, n, sgn)
-        full = film[r, FILM_FULL, j] > 0.5
-        kind = KIND_PARTIAL
-        if full:
-            kind = KIND_FULL
-            if i == 0 or i == n - 1:
-                kind = KIND_EDGE
-        wk[r, W_KIND, i] = 1.0 * kind
-        wk[r, W_TH, i] = 1.0
-        wk[r, W_P, i] = wk[r, W_PG, i]
-        if kind == KIND_FULL:
-            wk[r, W_P, i] = ti.max(film[r, FILM_P, j], wk[r, W_PG, i])
-        elif kind == KIND_PARTIAL:
-            wk[r, W_TH, i] = ti.min(ti.max(film[r, FILM_THETA, j], 0.0), 1.0)
-
-
-@ti.func
-def _violation(r, n, q_in, q_out, q_supply, wk: ti.template()):
-    """Largest complementarity violation of the iterate [-]: theta - 1 at partial nodes,
-    (p_gas - p)/p_scale at full ones, the edges' flux conditions relative to the Couette flux."""
-    pscale = 1.0e-30
-    for i in range(n):
-        pscale = ti.max(pscale, ti.abs(wk[r, W_P, i] - wk[r, W_PG, i]))
-    v = 0.0
-    for i in range(n):
-        kind = ti.cast(wk[r, W_KIND, i], ti.i32)
-        if kind == KIND_PARTIAL:
-            v = ti.max(v, wk[r, W_TH, i] - 1.0)
-        elif kind == KIND_FULL:
-            v = ti.max(v, (wk[r, W_PG, i] - wk[r, W_P, i]) / pscale)
-    qs = ti.max(wk[r, W_CN, n - 1], 1.0e-300)
-    if ti.cast(wk[r, W_KIND, 0], ti.i32) == KIND_EDGE:
-        v = ti.max(v, (q_in - q_supply) / qs)
-    if ti.cast(wk[r, W_KIND, n - 1], ti.i32) == KIND_EDGE:
-        v = ti.max(v, (wk[r, W_CN, n - 1] - q_out) / qs)
-    return v
+    return ti.Vector([v, 1.0 * changed])
 
 
 @ti.func
@@ -713,9 +766,10 @@ def film_ends(r, hmin, par: ti.template(), prof: ti.template(), wk: ti.template(
                 + wk[r, W_FC, last]
             lo = s_out
             hi = ti.min(s_out + 2.0 * ds, 0.5 * b)
+            pc = profile_coefs(r, par)
             for _ in range(40):
                 mid = 0.5 * (lo + hi)
-                h = hmin + face_profile(r, sgn * mid, par, prof)
+                h = hmin + profile_at(pc, r, sgn * mid, prof)
                 cou = h
                 if rough:
                     fl = _flow_factors(r, h / sig, rg[0], rg[1], kx, ks1, ks2, par)
@@ -742,21 +796,21 @@ def film_solve(r, hmin, par: ti.template(), prof: ti.template(), film: ti.templa
     rdt = par[r, P_RDT]
     q_supply = par[r, P_SUPPLY]
     ds = b / (n - 1)
-    _coefficients(r, hmin, n, par, prof, wk)
-    _warm_start(r, n, sgn, film, wk)
+    _coefficients(r, hmin, n, par, prof, film, wk)
     passes = 0
     res = 0.0
     q = ti.Vector([0.0, 0.0])
     for _ in range(max_passes):
-        _assemble(r, n, ds, rdt, q_supply, film, wk, sgn)
-        _thomas(r, n, wk)
-        lin = _store_iterate(r, n, wk)
+        _assemble_eliminate(r, n, ds, rdt, q_supply, film, wk, sgn)
+        ls = _substitute_store(r, n, wk)
+        lin = ls[0]
         q = _edge_fluxes(r, n, ds, rdt, q_supply, film, wk, sgn)
         passes = passes + 1
-        # measured on the sets just solved; the update below only guesses the next ones
-        res = ti.max(_violation(r, n, q[0], q[1], q_supply, wk), lin)
-        changed = _update_sets(r, n, q[0], q[1], q_supply, wk)
-        if changed == 0 and lin <= LIN_TOL:
+        # the violation is measured on the sets just solved; the update only guesses the
+        # next ones
+        vu = _violation_update_sets(r, n, q[0], q[1], q_supply, ls[1], wk)
+        res = ti.max(vu[0], lin)
+        if vu[1] == 0.0 and lin <= LIN_TOL:
             res = 0.0
             break
     w_hd = 0.0
@@ -841,8 +895,9 @@ def film_shear(r, hmin, par: ti.template(), prof: ti.template(), wk: ti.template
     kfx = ff.shear_stress_coefs(gamma_x(s1, s2, rg[2], rg[3]))
     f = 0.0
     first = _first_full(r, n, wk)
+    pc = profile_coefs(r, par)
     for i in range(first, n - 1):
-        h = hmin + face_profile(r, sgn * (-0.5 * b + (i + 0.5) * ds), par, prof)
+        h = hmin + profile_at(pc, r, sgn * (-0.5 * b + (i + 0.5) * ds), prof)
         fc = 1.0
         fp = 1.0
         if rough:

@@ -114,7 +114,8 @@ FS_HMEAN_PREV = 6    # cycle mean of ln(minimum gap / 1 m) of the previous cycle
 FS_H_PREV = 7        # minimum gap of the step before the last [m] (the Newton start's trend)
 FS_SLOPE = 8         # d ln W / d ln h_min the last step's search ended with (its first Newton
                      # step; 0: none, a difference quotient instead)
-N_FACE_STATE = 9
+FS_H_PREV2 = 9       # minimum gap two steps before the last [m] (the Newton start's curvature)
+N_FACE_STATE = 10
 
 # columns of lube[c, :] (per-case settings)
 LS_Z0 = 0            # position of liner node 0 [m]
@@ -195,6 +196,7 @@ STATUS_NEWTON = 3          # a face's radial equilibrium did not converge
 STATUS_FILM = 4            # a face's film solve did not settle (active-set passes exhausted)
 STATUS_FILM_NONFINITE = 5  # a face's gap, loads or fluxes are not finite
 U_REVERSAL = 1.0e-3  # m/s: sliding speeds below this take the coming direction
+LN_START_FACTOR = 0.4054651081081644  # ln 1.5: the Newton start stays within a factor 1.5 of the last gap
 RESERVOIR_DEPTH = 1.0e-3  # m: oil layer standing for the rails' reservoir (floods any rail)
 
 
@@ -441,6 +443,25 @@ def _face_record(c: ti.i32, f: ti.i32, r: ti.i32, step: ti.i32, n_steps: ti.i32,
 
 
 @ti.func
+def _newton_start(c: ti.i32, f: ti.i32, face_state: ti.template()) -> ti.f64:
+    """Start of face f's equilibrium search [m]: the parabola in ln h_min through the last
+    three steps' gaps, one step on, its curvature term limited to the slope term, within a
+    factor 1.5 of the last gap (at a reversal the trend breaks). On the smooth parts of the
+    cycle the start is then within a few 1e-6 of the root in ln h, where the first film
+    solve often meets the force tolerance (a third of the oil-ring steps on the EA111 map
+    at 2500 rpm WOT, none with the straight-line start)."""
+    u1 = ti.log(face_state[c, f, FS_H])
+    u2 = ti.log(ti.max(face_state[c, f, FS_H_PREV], 1.0e-300))
+    u3 = ti.log(ti.max(face_state[c, f, FS_H_PREV2], 1.0e-300))
+    d1 = u1 - u2
+    # the curvature term at most the slope term: where the gap chatters (the scraper in
+    # mixed lubrication) a full parabola overshoots
+    curve = ti.min(ti.max(d1 - (u2 - u3), -ti.abs(d1)), ti.abs(d1))
+    u = ti.min(ti.max(u1 + d1 + curve, u1 - LN_START_FACTOR), u1 + LN_START_FACTOR)
+    return ti.exp(u)
+
+
+@ti.func
 def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
               p_cyl_table: ti.template(), work: ti.template(), ring_gas: ti.template(),
               face_geom: ti.template(), face_state: ti.template(), lube: ti.template(),
@@ -505,12 +526,8 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         w_tension = face_geom[c, f, FG_TENSION]
         w_back = _pressure(c, face_geom[c, f, FG_BEHIND], p_chamber, scalars, work) \
             * face_geom[c, f, FG_BACK]
-        # Newton starts from the last gap moved on by its last change (geometric, within a
-        # factor 1.5: at a reversal the trend breaks)
-        h_last = face_state[c, f, FS_H]
-        trend = ti.min(ti.max(h_last / ti.max(face_state[c, f, FS_H_PREV], 1.0e-300), 1.0 / 1.5),
-                       1.5)
-        eq.equilibrium_face(r, w_tension + w_back, h_last * trend, par, prof, tab, film,
+        h_guess = _newton_start(c, f, face_state)
+        eq.equilibrium_face(r, w_tension + w_back, h_guess, par, prof, tab, film,
                             fwk, fout, fres, lube[c, LS_NEWTON_TOL],
                             ti.cast(lube[c, LS_NEWTON_MAXIT], ti.i32), lube[c, LS_DAMPING],
                             lube[c, LS_H_LO], lube[c, LS_H_HI], lube[c, LS_DU_FD],
@@ -528,6 +545,7 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
         _face_oil_balance(c, f, r, zc, sgn, h, picked, phi, dphi, dt, step, scalars, face_geom,
                           face_state, lube, liner_film, par, prof, film, fwk, fout, oil_trace,
                           lube_totals)
+        face_state[c, f, FS_H_PREV2] = face_state[c, f, FS_H_PREV]
         face_state[c, f, FS_H_PREV] = face_state[c, f, FS_H]
         face_state[c, f, FS_H] = h
         face_state[c, f, FS_Z_PREV] = zc

@@ -267,6 +267,7 @@ def build_lube_batch(cases: list[Case]) -> LubeBatch:
     face_state = np.zeros((B, F, rp.N_FACE_STATE))
     face_state[:, :, rp.FS_H] = 2.0e-6            # start of the first cycle's Newton
     face_state[:, :, rp.FS_H_PREV] = 2.0e-6
+    face_state[:, :, rp.FS_H_PREV2] = 2.0e-6
     face_state[:, :, rp.FS_Z_PREV] = face_geom[:, :, rp.FG_Z]   # piston at TDC
     face_state[:, :, rp.FS_SGN] = -1.0                           # starts down-stroke
     film = np.zeros((B * F, rs.N_FILM, n_nodes))

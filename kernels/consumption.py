@@ -526,6 +526,35 @@ def evaporation_node_flux(gas: ti.math.vec4, p_gas: ti.f64, t_gas: ti.f64, t_lin
     return flux
 
 
+@ti.func
+def kinetic_evaporation_scale(gas: ti.math.vec4, molar_mass: ti.f64, dt: ti.f64,
+                              rho_oil: ti.f64) -> ti.f64:
+    """k_c p_ref dt / (rho_oil R) [m K] of a crank step dt [s] (DIFFUSION_KINETIC: k_c =
+    gas[1] is the same at every node): :func:`kinetic_evaporated_thickness` times it."""
+    return gas[1] * 1.0e5 * dt / (rho_oil * specific_gas_constant(molar_mass))
+
+
+@ti.func
+def kinetic_evaporated_thickness(scale: ti.f64, alpha: ti.f64, t_gas: ti.f64,
+                                 t_liner: ti.f64, h_film: ti.f64, antoine_a: ti.f64,
+                                 antoine_b: ti.f64, antoine_c: ti.f64,
+                                 interface: ti.template()) -> ti.f64:
+    """Oil-film thickness [m] one liner node loses in a crank step, not capped at its film:
+    :func:`evaporation_node_flux` (DIFFUSION_KINETIC) times dt / rho_oil, written with two
+    divisions instead of six, p_sat / (R T) = p_ref 10^(A - B / (T + C)) / (R T) with
+    1/T and B/(T + C) from the one reciprocal of T (T + C) (equal to it within a few
+    ulp, tested). scale: :func:`kinetic_evaporation_scale`; alpha: the gas-side heat
+    transfer coefficient [W/(m^2 K)] (gas[0])."""
+    h = ti.max(h_film, 0.0)
+    ah = alpha * h
+    t_i = t_liner + (t_gas - t_liner) * ah / (oil_conductivity(t_liner) + ah)
+    if ti.static(interface == INTERFACE_THESIS):
+        t_i = 0.5 * (t_i + t_gas)
+    tc = t_i + antoine_c
+    q = 1.0 / (t_i * tc)
+    return scale * tc * q * ti.exp(LN10 * (antoine_a - antoine_b * t_i * q))
+
+
 @ti.kernel
 def evaporation_split_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
                             scalars: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -544,6 +573,27 @@ def evaporation_split_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
             scalars[c, CS_BORE], scalars[c, CS_SWIRL_RATIO], scalars[c, CS_MOLAR_MASS],
             scalars[c, CS_ANTOINE_A], scalars[c, CS_ANTOINE_B], scalars[c, CS_ANTOINE_C],
             scalars[c, CS_EFFECTIVE_DENSITY], interface, diffusion)
+
+
+@ti.kernel
+def kinetic_thickness_batch(steps: ti.types.ndarray(dtype=ti.f64, ndim=3),
+                            scalars: ti.types.ndarray(dtype=ti.f64, ndim=2), dt: ti.f64,
+                            rho_oil: ti.f64, out: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                            interface: ti.template()):
+    """:func:`kinetic_evaporated_thickness` [m] over a step dt [s] for the inputs of
+    :func:`evaporation_batch` (EI_* columns, DIFFUSION_KINETIC) into out[c, j]."""
+    for c, j in ti.ndrange(steps.shape[0], steps.shape[1]):
+        gas = evaporation_gas_side(steps[c, j, EI_P_GAS], steps[c, j, EI_T_GAS],
+                                   steps[c, j, EI_V_PISTON], scalars[c, CS_SPEED_RPM],
+                                   scalars[c, CS_BORE], scalars[c, CS_SWIRL_RATIO],
+                                   scalars[c, CS_MOLAR_MASS], DIFFUSION_KINETIC)
+        scale = kinetic_evaporation_scale(gas, scalars[c, CS_MOLAR_MASS], dt, rho_oil)
+        out[c, j] = 0.0
+        if steps[c, j, EI_H_FILM] > 0.0:
+            out[c, j] = kinetic_evaporated_thickness(
+                scale, gas[0], steps[c, j, EI_T_GAS], steps[c, j, EI_T_LINER],
+                steps[c, j, EI_H_FILM], scalars[c, CS_ANTOINE_A], scalars[c, CS_ANTOINE_B],
+                scalars[c, CS_ANTOINE_C], interface)
 
 
 # --- blow-back entrainment ----------------------------------------------------------

@@ -590,14 +590,30 @@ def evaporation_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.templ
         gas = cs.evaporation_gas_side(p_gas, t_gas, m[1], rpm, bore, lube[c, LS_SWIRL],
                                       lube[c, LS_OIL_MOLAR_MASS], diffusion)
         per_flux = dt / lube[c, LS_RHO_OIL]
+        # the oil's settings read once: the loop writes the film, so they would be
+        # reloaded at every node
+        swirl = lube[c, LS_SWIRL]
+        molar_mass = lube[c, LS_OIL_MOLAR_MASS]
+        antoine_a = lube[c, LS_ANTOINE_A]
+        antoine_b = lube[c, LS_ANTOINE_B]
+        antoine_c = lube[c, LS_ANTOINE_C]
+        effective_density = lube[c, LS_EFFECTIVE_DENSITY]
+        scale = cs.kinetic_evaporation_scale(gas, molar_mass, dt, lube[c, LS_RHO_OIL])
         for j in range(rng[0], rng[1]):
             h = liner_film[c, j]
             if h > 0.0:
-                flux = cs.evaporation_node_flux(
-                    gas, p_gas, t_gas, liner_temp[c, j], h, m[1], rpm, bore, lube[c, LS_SWIRL],
-                    lube[c, LS_OIL_MOLAR_MASS], lube[c, LS_ANTOINE_A], lube[c, LS_ANTOINE_B],
-                    lube[c, LS_ANTOINE_C], lube[c, LS_EFFECTIVE_DENSITY], interface, diffusion)
-                dh = ti.min(flux * per_flux, h)
+                dh = 0.0
+                if ti.static(diffusion == cs.DIFFUSION_KINETIC):
+                    # the per-node work of the default model, in its cheap form
+                    dh = cs.kinetic_evaporated_thickness(
+                        scale, gas[0], t_gas, liner_temp[c, j], h, antoine_a, antoine_b,
+                        antoine_c, interface)
+                else:
+                    dh = per_flux * cs.evaporation_node_flux(
+                        gas, p_gas, t_gas, liner_temp[c, j], h, m[1], rpm, bore, swirl,
+                        molar_mass, antoine_a, antoine_b, antoine_c, effective_density,
+                        interface, diffusion)
+                dh = ti.min(dh, h)
                 liner_film[c, j] = h - dh
                 taken = taken + dh * dz
     lube_totals[c, LT_OIL_EVAPORATED] = lube_totals[c, LT_OIL_EVAPORATED] + taken

@@ -231,6 +231,29 @@ def test_split_evaporation_equals_the_one_point_flux(interface, diffusion):
     assert (split > 0).any() and (split[steps[..., cs.EI_H_FILM] <= 0] == 0).all()
 
 
+@pytest.mark.parametrize("interface", [cs.INTERFACE_SURFACE, cs.INTERFACE_THESIS])
+def test_kinetic_evaporated_thickness_equals_the_node_flux(interface):
+    """The ring pack's per-node form of the default (kinetic) model, two divisions instead
+    of six: the node flux times dt / rho_oil within a few ulp, zero without a film."""
+    rng = np.random.default_rng(10)
+    n = 400
+    steps = np.empty((2, n, cs.N_EVAP_INPUTS))
+    steps[..., cs.EI_P_GAS] = rng.uniform(0.8e5, 60e5, (2, n))
+    steps[..., cs.EI_T_GAS] = rng.uniform(350.0, 2200.0, (2, n))
+    steps[..., cs.EI_T_LINER] = rng.uniform(380.0, 500.0, (2, n))
+    steps[..., cs.EI_H_FILM] = rng.uniform(-0.5e-6, 20e-6, (2, n))
+    steps[..., cs.EI_LENGTH] = 1.0
+    steps[..., cs.EI_V_PISTON] = rng.uniform(-20.0, 20.0, (2, n))
+    rows = np.array([case_row(speed=2500.0), case_row(speed=5000.0, swirl=1.5)])
+    dt, rho = 6.7e-5, 850.0
+    flux = np.zeros((2, n))
+    cs.evaporation_split_batch(steps, rows, flux, interface, cs.DIFFUSION_KINETIC)
+    dh = np.zeros((2, n))
+    cs.kinetic_thickness_batch(steps, rows, dt, rho, dh, interface)
+    np.testing.assert_allclose(dh, flux * dt / rho, rtol=2e-15 * 8, atol=0.0)
+    assert (dh > 0).any() and (dh[steps[..., cs.EI_H_FILM] <= 0] == 0).all()
+
+
 def test_oil_surface_temperature_heat_balance():
     steps = [[evap_step(h=h)] for h in (0.0, 0.5e-6, 2e-6, 20e-6)]
     out = evaporation(steps, [case_row()] * 4)[:, 0]

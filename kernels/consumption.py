@@ -117,6 +117,8 @@ Conventions
 """
 import taichi as ti
 
+from . import polynomial_exp as pe
+
 # --- physical constants -------------------------------------------------------
 R_UNIVERSAL = 8.3144598        # J/(mol K), as ringsim_ti.constants (eq. 114)
 K_BOLTZMANN = 1.380649e-23     # J/K (Table 19: 1.38e-23)
@@ -542,8 +544,9 @@ def kinetic_evaporated_thickness(scale: ti.f64, alpha: ti.f64, t_gas: ti.f64,
     """Oil-film thickness [m] one liner node loses in a crank step, not capped at its film:
     :func:`evaporation_node_flux` (DIFFUSION_KINETIC) times dt / rho_oil, written with two
     divisions instead of six, p_sat / (R T) = p_ref 10^(A - B / (T + C)) / (R T) with
-    1/T and B/(T + C) from the one reciprocal of T (T + C) (equal to it within a few
-    ulp, tested). scale: :func:`kinetic_evaporation_scale`; alpha: the gas-side heat
+    1/T and B/(T + C) from the one reciprocal of T (T + C), and exp as straight-line
+    arithmetic (:mod:`polynomial_exp`), so that the ring pack's node loop runs in SIMD
+    lanes (equal to it within a few ulp, tested). scale: :func:`kinetic_evaporation_scale`; alpha: the gas-side heat
     transfer coefficient [W/(m^2 K)] (gas[0])."""
     h = ti.max(h_film, 0.0)
     ah = alpha * h
@@ -552,7 +555,7 @@ def kinetic_evaporated_thickness(scale: ti.f64, alpha: ti.f64, t_gas: ti.f64,
         t_i = 0.5 * (t_i + t_gas)
     tc = t_i + antoine_c
     q = 1.0 / (t_i * tc)
-    return scale * tc * q * ti.exp(LN10 * (antoine_a - antoine_b * t_i * q))
+    return scale * tc * q * pe.exp_poly(LN10 * (antoine_a - antoine_b * t_i * q))
 
 
 @ti.kernel

@@ -196,6 +196,7 @@ STATUS_NEWTON = 3          # a face's radial equilibrium did not converge
 STATUS_FILM = 4            # a face's film solve did not settle (active-set passes exhausted)
 STATUS_FILM_NONFINITE = 5  # a face's gap, loads or fluxes are not finite
 U_REVERSAL = 1.0e-3  # m/s: sliding speeds below this take the coming direction
+EVAP_LANES = 8  # liner nodes evaporated as one SIMD block (8 float64: one AVX-512 register)
 LN_START_FACTOR = 0.4054651081081644  # ln 1.5: the Newton start stays within a factor 1.5 of the last gap
 RESERVOIR_DEPTH = 1.0e-3  # m: oil layer standing for the rails' reservoir (floods any rail)
 
@@ -560,6 +561,35 @@ def lube_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
 
 
 @ti.func
+def _evaporate_lanes(c: ti.i32, j_begin: ti.i32, j_end: ti.i32, scale: ti.f64, alpha: ti.f64,
+                     t_gas: ti.f64, dz: ti.f64, antoine_a: ti.f64, antoine_b: ti.f64,
+                     antoine_c: ti.f64, liner_film: ti.template(), liner_temp: ti.template(),
+                     interface: ti.template()) -> ti.math.vec2:
+    """The kinetic model's evaporation over liner nodes j_begin.. of case c in groups of
+    EVAP_LANES neighbours, loaded, evaporated and stored as one block so that the compiler
+    runs a group in SIMD lanes (a node without film loses nothing). Returns Vector(oil
+    taken [m^2], first node not done: the rest of the range, less than a group)."""
+    n_groups = (j_end - j_begin) // EVAP_LANES
+    taken = 0.0
+    for g in range(n_groups):
+        j0 = j_begin + g * EVAP_LANES
+        h = ti.Vector([0.0] * EVAP_LANES)
+        t_liner = ti.Vector([0.0] * EVAP_LANES)
+        for lane in ti.static(range(EVAP_LANES)):
+            h[lane] = liner_film[c, j0 + lane]
+            t_liner[lane] = liner_temp[c, j0 + lane]
+        dh = ti.Vector([0.0] * EVAP_LANES)
+        for lane in ti.static(range(EVAP_LANES)):
+            dh[lane] = ti.min(cs.kinetic_evaporated_thickness(
+                scale, alpha, t_gas, t_liner[lane], h[lane], antoine_a, antoine_b, antoine_c,
+                interface), ti.max(h[lane], 0.0))
+        for lane in ti.static(range(EVAP_LANES)):
+            liner_film[c, j0 + lane] = h[lane] - dh[lane]
+            taken = taken + dh[lane] * dz
+    return ti.math.vec2(taken, 1.0 * (j_begin + n_groups * EVAP_LANES))
+
+
+@ti.func
 def evaporation_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.template(),
                      p_cyl_table: ti.template(), t_gas_table: ti.template(),
                      face_geom: ti.template(), lube: ti.template(), liner_film: ti.template(),
@@ -599,7 +629,13 @@ def evaporation_step(c: ti.i32, step: ti.i32, n_steps: ti.i32, scalars: ti.templ
         antoine_c = lube[c, LS_ANTOINE_C]
         effective_density = lube[c, LS_EFFECTIVE_DENSITY]
         scale = cs.kinetic_evaporation_scale(gas, molar_mass, dt, lube[c, LS_RHO_OIL])
-        for j in range(rng[0], rng[1]):
+        j_rest = rng[0]
+        if ti.static(diffusion == cs.DIFFUSION_KINETIC):
+            lanes = _evaporate_lanes(c, rng[0], rng[1], scale, gas[0], t_gas, dz, antoine_a,
+                                     antoine_b, antoine_c, liner_film, liner_temp, interface)
+            taken = lanes[0]
+            j_rest = ti.cast(lanes[1], ti.i32)
+        for j in range(j_rest, rng[1]):
             h = liner_film[c, j]
             if h > 0.0:
                 dh = 0.0

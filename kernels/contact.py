@@ -39,6 +39,7 @@ F52_LAM_MAX = 8.0   # table end and contact cutoff, l = h / sigma_s [-]
 F52_DLAM = 0.01     # table step [-]
 F52_N = int(round(F52_LAM_MAX / F52_DLAM)) + 1  # 801 entries
 
+from . import polynomial_exp as pe
 from .contact_constants import GT_PRESSURE_CONST, composite_modulus  # noqa: F401
 _SQRT_PI = math.sqrt(math.pi)
 _SQRT_2PI = math.sqrt(2.0 * math.pi)
@@ -118,7 +119,9 @@ def f2(lam):
 def f52(lam, tab: ti.template()):
     """Greenwood-Tripp F_5/2(lam) [-] from the ln-table ``tab`` of :func:`f52_table`.
 
-    Cubic (4-point Lagrange) interpolation of ln F_5/2; lam clamped at 0;
+    Cubic (4-point Lagrange) interpolation of ln F_5/2, its exp as straight-line
+    arithmetic (:mod:`polynomial_exp`, within 2 ulp of libm; no libm call in the contact
+    sweeps: 4 % of the coupled pack's time); lam clamped at 0;
     0 for lam >= F52_LAM_MAX (the value of :func:`f52_with_slope`).
     """
     return f52_with_slope(lam, tab)[0]
@@ -152,7 +155,7 @@ def f52_with_slope(lam, tab: ti.template()) -> ti.math.vec2:
                + y1 * (3.0 * t * t - 10.0 * t + 6.0) / 2.0
                - y2 * (3.0 * t * t - 8.0 * t + 3.0) / 2.0
                + y3 * (3.0 * t * t - 6.0 * t + 2.0) / 6.0)
-        val = ti.exp(lg)
+        val = pe.exp_poly(lg)
         slope = val * dlg / F52_DLAM
     return ti.math.vec2(val, slope)
 

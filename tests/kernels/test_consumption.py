@@ -209,21 +209,28 @@ def test_evaporation_matches_numpy_restatement(interface):
         assert out[k, 0, cs.EV_T_OIL] == pytest.approx(t_oil, rel=1e-13)
 
 
+def random_node_steps(seed, n, h_max):
+    """Two cases' inputs at n liner nodes: charge states over a cycle's range, liner
+    temperatures, films from none (negative) to h_max [m]."""
+    rng = np.random.default_rng(seed)
+    steps = np.empty((2, n, cs.N_EVAP_INPUTS))
+    steps[..., cs.EI_P_GAS] = rng.uniform(0.8e5, 60e5, (2, n))
+    steps[..., cs.EI_T_GAS] = rng.uniform(350.0, 2200.0, (2, n))
+    steps[..., cs.EI_T_LINER] = rng.uniform(380.0, 500.0, (2, n))
+    steps[..., cs.EI_H_FILM] = rng.uniform(-0.5e-6, h_max, (2, n))
+    steps[..., cs.EI_LENGTH] = 1.0
+    steps[..., cs.EI_V_PISTON] = rng.uniform(-20.0, 20.0, (2, n))
+    rows = np.array([case_row(speed=2500.0), case_row(speed=5000.0, swirl=1.5)])
+    return steps, rows
+
+
 @pytest.mark.parametrize("interface", [cs.INTERFACE_SURFACE, cs.INTERFACE_THESIS])
 @pytest.mark.parametrize("diffusion", [cs.DIFFUSION_KINETIC, cs.DIFFUSION_STOKES_EINSTEIN])
 def test_split_evaporation_equals_the_one_point_flux(interface, diffusion):
     """The ring pack evaporates node by node with the gas-side work done once per step
     (evaporation_gas_side + evaporation_node_flux): the same flux as evaporation_state."""
-    rng = np.random.default_rng(9)
     n = 40
-    steps = np.empty((2, n, cs.N_EVAP_INPUTS))
-    steps[..., cs.EI_P_GAS] = rng.uniform(0.8e5, 60e5, (2, n))
-    steps[..., cs.EI_T_GAS] = rng.uniform(350.0, 2200.0, (2, n))
-    steps[..., cs.EI_T_LINER] = rng.uniform(380.0, 500.0, (2, n))
-    steps[..., cs.EI_H_FILM] = rng.uniform(-0.5e-6, 3e-6, (2, n))
-    steps[..., cs.EI_LENGTH] = 1.0
-    steps[..., cs.EI_V_PISTON] = rng.uniform(-20.0, 20.0, (2, n))
-    rows = np.array([case_row(speed=2500.0), case_row(speed=5000.0, swirl=1.5)])
+    steps, rows = random_node_steps(9, n, 3e-6)
     ref = evaporation(steps, rows, interface, diffusion)[..., cs.EV_FLUX]
     split = np.zeros((2, n))
     cs.evaporation_split_batch(steps, rows, split, interface, diffusion)
@@ -235,22 +242,14 @@ def test_split_evaporation_equals_the_one_point_flux(interface, diffusion):
 def test_kinetic_evaporated_thickness_equals_the_node_flux(interface):
     """The ring pack's per-node form of the default (kinetic) model, two divisions instead
     of six: the node flux times dt / rho_oil within a few ulp, zero without a film."""
-    rng = np.random.default_rng(10)
     n = 400
-    steps = np.empty((2, n, cs.N_EVAP_INPUTS))
-    steps[..., cs.EI_P_GAS] = rng.uniform(0.8e5, 60e5, (2, n))
-    steps[..., cs.EI_T_GAS] = rng.uniform(350.0, 2200.0, (2, n))
-    steps[..., cs.EI_T_LINER] = rng.uniform(380.0, 500.0, (2, n))
-    steps[..., cs.EI_H_FILM] = rng.uniform(-0.5e-6, 20e-6, (2, n))
-    steps[..., cs.EI_LENGTH] = 1.0
-    steps[..., cs.EI_V_PISTON] = rng.uniform(-20.0, 20.0, (2, n))
-    rows = np.array([case_row(speed=2500.0), case_row(speed=5000.0, swirl=1.5)])
+    steps, rows = random_node_steps(10, n, 20e-6)
     dt, rho = 6.7e-5, 850.0
     flux = np.zeros((2, n))
     cs.evaporation_split_batch(steps, rows, flux, interface, cs.DIFFUSION_KINETIC)
     dh = np.zeros((2, n))
     cs.kinetic_thickness_batch(steps, rows, dt, rho, dh, interface)
-    np.testing.assert_allclose(dh, flux * dt / rho, rtol=2e-15 * 8, atol=0.0)
+    np.testing.assert_allclose(dh, flux * dt / rho, rtol=1.6e-14, atol=0.0)   # ~70 ulp
     assert (dh > 0).any() and (dh[steps[..., cs.EI_H_FILM] <= 0] == 0).all()
 
 

@@ -546,8 +546,8 @@ def kinetic_evaporated_thickness(scale: ti.f64, alpha: ti.f64, t_gas: ti.f64,
     divisions instead of six, p_sat / (R T) = p_ref 10^(A - B / (T + C)) / (R T) with
     1/T and B/(T + C) from the one reciprocal of T (T + C), and exp as straight-line
     arithmetic (:mod:`polynomial_exp`), so that the ring pack's node loop runs in SIMD
-    lanes (equal to it within a few ulp, tested). scale: :func:`kinetic_evaporation_scale`; alpha: the gas-side heat
-    transfer coefficient [W/(m^2 K)] (gas[0])."""
+    lanes (equal to it within a few ulp, tested). scale: :func:`kinetic_evaporation_scale`;
+    alpha: the gas-side heat transfer coefficient [W/(m^2 K)] (gas[0])."""
     h = ti.max(h_film, 0.0)
     ah = alpha * h
     t_i = t_liner + (t_gas - t_liner) * ah / (oil_conductivity(t_liner) + ah)

@@ -197,7 +197,8 @@ STATUS_FILM = 4            # a face's film solve did not settle (active-set pass
 STATUS_FILM_NONFINITE = 5  # a face's gap, loads or fluxes are not finite
 U_REVERSAL = 1.0e-3  # m/s: sliding speeds below this take the coming direction
 EVAP_LANES = 8  # liner nodes evaporated as one SIMD block (8 float64: one AVX-512 register)
-LN_START_FACTOR = 0.4054651081081644  # ln 1.5: the Newton start stays within a factor 1.5 of the last gap
+LN_START_FACTOR = 0.4054651081081644  # ln 1.5: the Newton start stays within a factor 1.5
+                                      # of the last gap
 RESERVOIR_DEPTH = 1.0e-3  # m: oil layer standing for the rails' reservoir (floods any rail)
 
 

@@ -20,7 +20,8 @@ RG_FLANK_DAMPING = 11      # 1, damping ratio zeta of the flank contact
 RG_FRICTION_COEFF = 12     # 1, liner friction coefficient of the gas-flow-only model (0: none)
 RG_TENSION_LOAD = 13       # N, radial load of the ring's pretension on the liner, 2 pi F_t
 RG_FACE_AREA = 14          # m^2, running-face area pi bore height (radial gas loads)
-N_RING_COLUMNS = 15
+RG_FLANK_VISCOSITY = 15    # Pa s, gas viscosity at RG_GROOVE_T (the kernel sets it per cycle)
+N_RING_COLUMNS = 16
 
 # rows of the integrated state past the n_vol pressures: per gas ring k, row
 # n_vol + N_RING_STATE k + ST_*

@@ -66,7 +66,8 @@ from .kinematics import piston_motion
 from .gas_layout import (  # noqa: F401
     RG_GAP_AREA, RG_FLANK_LENGTH, RG_SIDE_CLEARANCE, RG_RESIDUAL, RG_CIRCUMFERENCE,
     RG_SIDE_AREA, RG_MASS, RG_GROOVE_T, RG_FRICTION_AXIAL, RG_FLANK_SIGMA, RG_FLANK_CONTACT,
-    RG_FLANK_DAMPING, RG_FRICTION_COEFF, RG_TENSION_LOAD, RG_FACE_AREA, ST_LIFT, ST_VELOCITY,
+    RG_FLANK_DAMPING, RG_FRICTION_COEFF, RG_TENSION_LOAD, RG_FACE_AREA, RG_FLANK_VISCOSITY,
+    ST_LIFT, ST_VELOCITY,
     ST_MASS_GAP, ST_MASS_FLANK, N_RING_STATE, N_RING_COLUMNS, VOL_VOLUME,
     VOL_TEMPERATURE, N_VOLUME_COLUMNS, CS_OMEGA, CS_CRANK_RADIUS, CS_CONROD, CS_PIN_OFFSET,
     CS_P_CRANKCASE, CS_T_TOP_LAND, CS_T_BOTTOM_LAND, CS_R_GAS, CS_KAPPA, N_SCALAR_COLUMNS,
@@ -86,16 +87,27 @@ STATUS_SUBSTEP_LIMIT = 2
 
 
 @ti.func
-def nusselt_flow_function(pr: ti.f64, kappa: ti.f64) -> ti.f64:
-    """Nusselt compressibility factor f_m(p_d/p_u) [eq. 12, 14-15], 0 <= pr <= 1."""
-    pr_laval = (2.0 / (kappa + 1.0)) ** (kappa / (kappa - 1.0))
+def laval_constants(kappa: ti.f64) -> ti.math.vec2:
+    """(Laval pressure ratio (2/(kappa+1))^(kappa/(kappa-1)), choked f_m (eq. 15)) [-] of
+    a gas: computed once per rates evaluation instead of at every orifice."""
+    return ti.math.vec2((2.0 / (kappa + 1.0)) ** (kappa / (kappa - 1.0)),
+                        (2.0 / (kappa + 1.0)) ** (1.0 / (kappa - 1.0))
+                        * ti.sqrt(kappa / (kappa + 1.0)))
+
+
+@ti.func
+def nusselt_flow_function(pr: ti.f64, kappa: ti.f64, laval: ti.math.vec2) -> ti.f64:
+    """Nusselt compressibility factor f_m(p_d/p_u) [eq. 12, 14-15], 0 <= pr <= 1;
+    laval: :func:`laval_constants` of kappa."""
     fm = 0.0
-    if pr <= pr_laval:
-        fm = (2.0 / (kappa + 1.0)) ** (1.0 / (kappa - 1.0)) * ti.sqrt(kappa / (kappa + 1.0))
+    if pr <= laval[0]:
+        fm = laval[1]
     else:
         pr_eff = ti.min(pr, 1.0 - EPS_LINEAR)
-        fm = ti.sqrt(kappa / (kappa - 1.0)
-                     * (pr_eff ** (2.0 / kappa) - pr_eff ** ((kappa + 1.0) / kappa)))
+        # pr^(2/kappa) - pr^((kappa+1)/kappa) = a (a - pr), a = pr^(1/kappa): one pow instead
+        # of two (pow was a quarter of the gas flow's time)
+        a = pr_eff ** (1.0 / kappa)
+        fm = ti.sqrt(kappa / (kappa - 1.0) * (a * (a - pr_eff)))
         if pr > 1.0 - EPS_LINEAR:
             fm = fm * (1.0 - pr) / EPS_LINEAR
     return fm
@@ -103,11 +115,11 @@ def nusselt_flow_function(pr: ti.f64, kappa: ti.f64) -> ti.f64:
 
 @ti.func
 def orifice_mass_flow(p_1: ti.f64, t_1: ti.f64, p_2: ti.f64, t_2: ti.f64, area: ti.f64,
-                      r_gas: ti.f64, kappa: ti.f64) -> ti.f64:
+                      r_gas: ti.f64, kappa: ti.f64, laval: ti.math.vec2) -> ti.f64:
     """Signed ring-gap mass flow from side 1 to side 2 [kg/s] (eq. 9-15).
 
     The upstream side is whichever pressure is higher; its temperature sets
-    the density."""
+    the density. laval: :func:`laval_constants` of kappa."""
     sign = 1.0
     p_u, t_u, p_d = p_1, t_1, p_2
     if p_2 > p_1:
@@ -115,7 +127,7 @@ def orifice_mass_flow(p_1: ti.f64, t_1: ti.f64, p_2: ti.f64, t_2: ti.f64, area: 
         p_u, t_u, p_d = p_2, t_2, p_1
     pr = p_d / p_u
     cd = 0.85 - 0.25 * pr * pr
-    fm = nusselt_flow_function(pr, kappa)
+    fm = nusselt_flow_function(pr, kappa, laval)
     return sign * cd * area * p_u * fm * ti.sqrt(2.0 / (r_gas * t_u))
 
 
@@ -126,11 +138,12 @@ def gas_viscosity(t: ti.f64) -> ti.f64:
 
 
 @ti.func
-def flank_mass_flow(p_1: ti.f64, p_2: ti.f64, t: ti.f64, gap: ti.f64, length: ti.f64,
-                    circumference: ti.f64, r_gas: ti.f64) -> ti.f64:
-    """Signed Poiseuille mass flow through a groove flank, side 1 to 2 [kg/s] (eq. 16)."""
+def flank_mass_flow(p_1: ti.f64, p_2: ti.f64, t: ti.f64, eta: ti.f64, gap: ti.f64,
+                    length: ti.f64, circumference: ti.f64, r_gas: ti.f64) -> ti.f64:
+    """Signed Poiseuille mass flow through a groove flank, side 1 to 2 [kg/s] (eq. 16), of
+    gas at t [K] with viscosity eta = gas_viscosity(t) [Pa s]."""
     return (p_1 * p_1 - p_2 * p_2) * gap * gap * gap * circumference / (
-        24.0 * gas_viscosity(t) * r_gas * t * length)
+        24.0 * eta * r_gas * t * length)
 
 
 @ti.func
@@ -255,6 +268,7 @@ def gas_rates(c: ti.i32, phi_deg: ti.f64, col_in: ti.i32, col_out: ti.i32, recor
     r_gas = scalars[c, CS_R_GAS]
     kappa = scalars[c, CS_KAPPA]
     p_chamber = cylinder_pressure(c, phi_deg, p_cyl_table)
+    laval = laval_constants(kappa)
     for v in range(work.shape[1]):
         work[c, v, col_out] = 0.0
     m_in = 0.0
@@ -271,15 +285,17 @@ def gas_rates(c: ti.i32, phi_deg: ti.f64, col_in: ti.i32, col_out: ti.i32, recor
         if k < n_gas - 1:
             p_dn = work[c, 2 * k + 1, col_in]
             t_dn = volumes[c, 2 * k + 1, VOL_TEMPERATURE]
-        m_gap = orifice_mass_flow(p_up, t_up, p_dn, t_dn, ring_gas[c, k, RG_GAP_AREA], r_gas, kappa)
+        m_gap = orifice_mass_flow(p_up, t_up, p_dn, t_dn, ring_gas[c, k, RG_GAP_AREA], r_gas, kappa,
+                                  laval)
         lift = ring_lift_at(c, k, n_vol, theta, work)
         gaps = ax.flank_flow_gaps(lift, ring_gas[c, k, RG_SIDE_CLEARANCE],
                                   ring_gas[c, k, RG_RESIDUAL])
         t_groove = ring_gas[c, k, RG_GROOVE_T]
         length = ring_gas[c, k, RG_FLANK_LENGTH]
         circ = ring_gas[c, k, RG_CIRCUMFERENCE]
-        m_upper = flank_mass_flow(p_up, p_back, t_groove, gaps[0], length, circ, r_gas)
-        m_lower = flank_mass_flow(p_back, p_dn, t_groove, gaps[1], length, circ, r_gas)
+        eta = ring_gas[c, k, RG_FLANK_VISCOSITY]
+        m_upper = flank_mass_flow(p_up, p_back, t_groove, eta, gaps[0], length, circ, r_gas)
+        m_lower = flank_mass_flow(p_back, p_dn, t_groove, eta, gaps[1], length, circ, r_gas)
         work[c, ring_row(n_vol, k, ST_MASS_GAP), col_out] = m_gap
         work[c, ring_row(n_vol, k, ST_MASS_FLANK), col_out] = m_lower
         work[c, 2 * k, col_out] = work[c, 2 * k, col_out] + m_upper - m_lower
@@ -333,7 +349,8 @@ def stiffness_estimate(c: ti.i32, p_ref: ti.f64, ring_gas: ti.template(), volume
                 h = ring_gas[c, k, RG_SIDE_CLEARANCE] + ring_gas[c, k, RG_RESIDUAL]
                 t_g = ring_gas[c, k, RG_GROOVE_T]
                 g = g + flanks * 2.0 * p_ref * h * h * h * ring_gas[c, k, RG_CIRCUMFERENCE] / (
-                    24.0 * gas_viscosity(t_g) * r_gas * t_g * ring_gas[c, k, RG_FLANK_LENGTH])
+                    24.0 * ring_gas[c, k, RG_FLANK_VISCOSITY] * r_gas * t_g
+                    * ring_gas[c, k, RG_FLANK_LENGTH])
         lam = ti.max(lam, g * r_gas * t_v / volumes[c, v, VOL_VOLUME])
     return lam
 
@@ -359,10 +376,13 @@ def n_totals(n_gas: int) -> int:
 
 
 @ti.func
-def gas_cycle_begin(c: ti.i32, p_state: ti.template(), work: ti.template(),
-                    cycle_totals: ti.template()):
+def gas_cycle_begin(c: ti.i32, ring_gas: ti.template(), p_state: ti.template(),
+                    work: ti.template(), cycle_totals: ti.template()):
     """Load the state at 0 deg into the RK4 work array, restart the rings' leak
-    integrals and clear the cycle totals."""
+    integrals, clear the cycle totals and set the gas viscosity in each groove
+    (RG_FLANK_VISCOSITY, from RG_GROOVE_T: once per cycle, not per flank flow)."""
+    for k in range(ring_gas.shape[1]):
+        ring_gas[c, k, RG_FLANK_VISCOSITY] = gas_viscosity(ring_gas[c, k, RG_GROOVE_T])
     for v in range(p_state.shape[1]):
         work[c, v, 0] = p_state[c, v]
     n_vol = p_state.shape[1] - N_RING_STATE * ((cycle_totals.shape[1] - N_TOTALS) // 2)
@@ -515,7 +535,7 @@ def advance_gas_cycle(c: ti.i32, n_steps: ti.i32, max_substeps: ti.i32, stabilit
     p_state[c, :] (gas_layout.n_state rows) is the state at 0 deg on entry and at
     720 deg on exit; cycle_totals[c, CT_*] as documented at the columns.
     """
-    gas_cycle_begin(c, p_state, work, cycle_totals)
+    gas_cycle_begin(c, ring_gas, p_state, work, cycle_totals)
     for step in range(n_steps):
         if gas_step(c, step, n_steps, max_substeps, stability_factor, ring_gas, volumes, scalars,
                     p_cyl_table, work, p_trace, mdot_blowby, mdot_blowback, flank_trace,
@@ -573,4 +593,5 @@ def orifice_batch(p_up: ti.types.ndarray(dtype=ti.f64, ndim=1),
                   out: ti.types.ndarray(dtype=ti.f64, ndim=1)):
     """Ring-gap orifice mass flow [kg/s] for arrays of conditions (tests, tools)."""
     for i in range(out.shape[0]):
-        out[i] = orifice_mass_flow(p_up[i], t_up[i], p_down[i], t_up[i], area[i], r_gas, kappa)
+        out[i] = orifice_mass_flow(p_up[i], t_up[i], p_down[i], t_up[i], area[i], r_gas, kappa,
+                                   laval_constants(kappa))

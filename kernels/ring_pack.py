@@ -736,7 +736,7 @@ def advance_ring_pack_cycle(c: ti.i32, n_steps: ti.i32, max_substeps: ti.i32,
                             interface: ti.template(), diffusion: ti.template()):
     """Advance case c over one cycle: per crank step the ring faces, evaporation, the gas
     flow and blow-back."""
-    gf.gas_cycle_begin(c, p_state, work, cycle_totals)
+    gf.gas_cycle_begin(c, ring_gas, p_state, work, cycle_totals)
     _cycle_begin(c, face_geom, face_state, lube, liner_film, par, film, oil_trace, lube_totals)
     for step in range(n_steps):
         ok = lube_step(c, step, n_steps, scalars, p_cyl_table, work, ring_gas, face_geom,

@@ -294,11 +294,10 @@ def gamma_x(s1, s2, g1, g2):
 
 
 @ti.func
-def gas_load(r, par: ti.template(), prof: ti.template()):
+def gas_load(r, xc, par: ti.template()):
     """Gas load int p_gas dx on row r's face [N/m]: the upper edge's pressure above the
-    crest, the lower edge's below it."""
+    crest at xc [m] (:func:`profile_min_x`), the lower edge's below it."""
     b = par[r, P_B]
-    xc = profile_min_x(r, par, prof)
     return par[r, P_PLEFT] * (xc + 0.5 * b) + par[r, P_PRIGHT] * (0.5 * b - xc)
 
 
@@ -354,7 +353,8 @@ def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), film: ti.
                   wk: ti.template()):
     """Face conductances and Couette fluxes, node mean gaps and gas pressures of row r at
     minimum gap hmin [m] (work rows W_G, W_C, W_HT, W_CN, W_PG), and the warm start of the
-    sets and iterate from the film state (W_KIND, W_P, W_TH)."""
+    sets and iterate from the film state (W_KIND, W_P, W_TH). Returns the crest position
+    x_crest [m] (:func:`profile_min_x`)."""
     b = par[r, P_B]
     sgn = flow_sign(r, par)
     u = 0.5 * ti.abs(par[r, P_U])
@@ -406,6 +406,7 @@ def _coefficients(r, hmin, n, par: ti.template(), prof: ti.template(), film: ti.
             pg = p_cav
         wk[r, W_PG, i] = pg
         _warm_start_node(r, i, n, sgn, pg, film, wk)
+    return x_crest
 
 
 @ti.func
@@ -796,7 +797,7 @@ def film_solve(r, hmin, par: ti.template(), prof: ti.template(), film: ti.templa
     rdt = par[r, P_RDT]
     q_supply = par[r, P_SUPPLY]
     ds = b / (n - 1)
-    _coefficients(r, hmin, n, par, prof, film, wk)
+    x_crest = _coefficients(r, hmin, n, par, prof, film, wk)
     passes = 0
     res = 0.0
     q = ti.Vector([0.0, 0.0])
@@ -848,7 +849,7 @@ def film_solve(r, hmin, par: ti.template(), prof: ti.template(), film: ti.templa
     out[r, O_RES] = res
     out[r, O_PASSES] = 1.0 * passes
     out[r, O_PMAX] = pmax
-    out[r, O_WGAS] = gas_load(r, par, prof)
+    out[r, O_WGAS] = gas_load(r, x_crest, par)
     if par[r, P_CAVITY] > 0.5:
         out[r, O_WGAS] = w_gas_nodes
     out[r, O_CONTENT] = content

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .batch import case_column
+
 N_EVENTS = 8                       # events kept per ring and kind (NaN-padded)
 STROKES = ("intake", "compression", "expansion", "exhaust")   # 180 deg each from 0 deg
 FLUTTER_CROSSINGS = 3
@@ -71,12 +73,12 @@ def collapse_margin(gas, cases) -> np.ndarray:
     n_gas = gas.ring_lift.shape[1]
     p = gas.p_interring
     B = p.shape[0]
-    p_cc = np.array([c.operating.crankcase_pressure for c in cases])[:, None]
+    p_cc = case_column(cases, lambda c: c.operating.crankcase_pressure)[:, None]
     out = np.empty((B, n_gas, p.shape[2]))
     for k, name in enumerate(gas.gas_ring_names):      # a few rings, not cases
-        height = np.array([c.rings[name].height for c in cases])[:, None]
-        tension = np.array([2.0 * c.rings[name].tangential_force / c.engine.bore
-                            for c in cases])[:, None]
+        height = case_column(cases, lambda c: c.rings[name].height)[:, None]
+        tension = case_column(
+            cases, lambda c: 2.0 * c.rings[name].tangential_force / c.engine.bore)[:, None]
         above = gas.p_cyl if k == 0 else p[:, 2 * k - 1]
         below = p[:, 2 * k + 1] if k < n_gas - 1 else p_cc
         out[:, k] = height * (0.5 * (above + below) - p[:, 2 * k]) - tension
